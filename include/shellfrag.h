@@ -1,0 +1,11 @@
+/**
+ * @file shellfrag.h
+ * @brief Umbrella header of libshellfrag: includes every public module header.
+ *
+ * Thread safety: see shellfrag/sf_common.h for the library-wide thread contract.
+ */
+#ifndef SHELLFRAG_H
+#define SHELLFRAG_H
+#include "shellfrag/sf_common.h"
+#include "shellfrag/sf_mesh.h"
+#endif /* SHELLFRAG_H */
