@@ -21,6 +21,13 @@
 extern "C" {
 #endif
 
+/** @def SF_API
+ *  Marks a public declaration (visibility default; dllexport/dllimport on Windows). */
+/** @def SF_NODISCARD
+ *  The status returned by a fallible function must be checked. */
+/** @def SF_DEPRECATED
+ *  Marks a function that is kept until the next soname bump; the message names its
+ *  replacement. */
 #if defined(_WIN32)
 #  ifdef SF_BUILDING
 #    define SF_API __declspec(dllexport)
@@ -43,10 +50,11 @@ extern "C" {
 
 /** @name Version of the headers (compare with sf_version_number() at run time). */
 /**@{*/
-#define SF_VERSION_MAJOR 0
-#define SF_VERSION_MINOR 1
-#define SF_VERSION_PATCH 0
-#define SF_VERSION_STRING "0.1.0"
+#define SF_VERSION_MAJOR 0 /**< major version */
+#define SF_VERSION_MINOR 1 /**< minor version */
+#define SF_VERSION_PATCH 0 /**< patch version */
+#define SF_VERSION_STRING "0.1.0" /**< version as text */
+/** version as MAJOR*10000 + MINOR*100 + PATCH */
 #define SF_VERSION_NUMBER (SF_VERSION_MAJOR * 10000 + SF_VERSION_MINOR * 100 + SF_VERSION_PATCH)
 /**@}*/
 

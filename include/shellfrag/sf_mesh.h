@@ -55,6 +55,7 @@ typedef struct sf_mesh_options {
  *  @return SF_OK, SF_EINVAL (NULL), or SF_EVERSION if struct_size is unknown.
  *  @since 0.1.0 */
 SF_API SF_NODISCARD int sf_mesh_options_default(sf_mesh_options *opts, size_t struct_size);
+/** Fill options with defaults: SF_MESH_OPTIONS_DEFAULT(&opts). */
 #define SF_MESH_OPTIONS_DEFAULT(p) sf_mesh_options_default((p), sizeof *(p))
 
 /** Generate seeded random points on the sphere and build the mesh.
@@ -79,9 +80,11 @@ SF_API void sf_mesh_free(sf_mesh_t *mesh);
 
 /** Sphere radius R. @since 0.1.0 */
 SF_API double sf_mesh_radius(const sf_mesh_t *mesh);
-/** Numbers of vertices N, triangles 2N-4 and springs (edges) 3N-6. @since 0.1.0 */
+/** Number of vertices N. @since 0.1.0 */
 SF_API size_t sf_mesh_n_vertices(const sf_mesh_t *mesh);
+/** Number of triangles, 2N - 4. @since 0.1.0 */
 SF_API size_t sf_mesh_n_triangles(const sf_mesh_t *mesh);
+/** Number of springs (hull edges), 3N - 6. @since 0.1.0 */
 SF_API size_t sf_mesh_n_springs(const sf_mesh_t *mesh);
 
 /** Borrowed vertex coordinates, row-major [n][3]. @param[out] n_out rows (may be NULL)
@@ -120,12 +123,17 @@ typedef struct sf_mesh_quality {
     uint32_t degree_min;  /**< smallest number of springs at a node */
     uint32_t degree_max;  /**< largest number of springs at a node */
     uint32_t flags;       /**< 0 */
-    double spring_min, spring_mean, spring_max; /**< rest lengths */
-    double dual_min, dual_mean, dual_max;       /**< Voronoi edge lengths w */
+    double spring_min;  /**< shortest spring rest length */
+    double spring_mean; /**< mean spring rest length */
+    double spring_max;  /**< longest spring rest length */
+    double dual_min;    /**< shortest Voronoi edge length w */
+    double dual_mean;   /**< mean Voronoi edge length w */
+    double dual_max;    /**< longest Voronoi edge length w */
     double area_sum;  /**< sum of Voronoi areas (4 pi R^2 up to rounding) */
     double area_mean; /**< mean Voronoi area */
     double area_cv;   /**< coefficient of variation of Voronoi areas */
-    double area_min, area_max;
+    double area_min;  /**< smallest Voronoi area */
+    double area_max;  /**< largest Voronoi area */
 } sf_mesh_quality;
 
 /** Fill @p q (whose struct_size the caller sets) with the quality summary.
