@@ -24,9 +24,9 @@ CFLAGS     ?= -O2 -g
 PYTHON     ?= /usr/bin/python3
 
 VER_FILE  = include/shellfrag/sf_common.h
-VMAJOR   := $(shell sed -n 's/^\#define SF_VERSION_MAJOR \([0-9]*\)/\1/p' $(VER_FILE))
-VMINOR   := $(shell sed -n 's/^\#define SF_VERSION_MINOR \([0-9]*\)/\1/p' $(VER_FILE))
-VPATCH   := $(shell sed -n 's/^\#define SF_VERSION_PATCH \([0-9]*\)/\1/p' $(VER_FILE))
+VMAJOR   := $(shell sed -n 's/^\#define SF_VERSION_MAJOR \([0-9]*\).*/\1/p' $(VER_FILE))
+VMINOR   := $(shell sed -n 's/^\#define SF_VERSION_MINOR \([0-9]*\).*/\1/p' $(VER_FILE))
+VPATCH   := $(shell sed -n 's/^\#define SF_VERSION_PATCH \([0-9]*\).*/\1/p' $(VER_FILE))
 VERSION   = $(VMAJOR).$(VMINOR).$(VPATCH)
 # 0.x: any minor may break, so the soname carries the minor (STYLE.md C11).
 SOVERSION = $(if $(filter 0,$(VMAJOR)),$(VMAJOR).$(VMINOR),$(VMAJOR))
@@ -205,7 +205,7 @@ abi-check: lib
 
 docs:
 	@mkdir -p $(B)/docs
-	doxygen docs/Doxyfile
+	SF_DOCS_OUT=$(B)/docs doxygen docs/Doxyfile
 
 clean:
 	rm -rf $(B)
