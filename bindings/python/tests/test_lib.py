@@ -73,3 +73,27 @@ class TestLibrary(unittest.TestCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+class TestLayout(unittest.TestCase):
+    def test_ctypes_layout_matches_c(self):
+        """Sizes and offsets of every public struct, C compiler against ctypes."""
+        import shutil
+        import tempfile
+        cc = shutil.which("cc") or shutil.which("gcc")
+        if not cc:
+            self.skipTest("no C compiler to build layout_dump.c")
+        inc = os.path.join(HERE, "..", "..", "..", "include")
+        with tempfile.TemporaryDirectory() as d:
+            exe = os.path.join(d, "layout_dump")
+            subprocess.run([cc, "-std=c99", "-I", inc, os.path.join(HERE, "layout_dump.c"), "-o", exe],
+                           check=True)
+            out = subprocess.run([exe], check=True, capture_output=True, text=True).stdout
+        for line in out.splitlines():
+            name, field, off, size = line.split()
+            cls = _protos.STRUCTS[name]
+            if field == "-":
+                self.assertEqual(ctypes.sizeof(cls), int(size), name)
+            else:
+                self.assertEqual(getattr(cls, field).offset, int(off), "%s.%s" % (name, field))
+                self.assertEqual(getattr(cls, field).size, int(size), "%s.%s" % (name, field))
