@@ -4,7 +4,14 @@
 
 #include "sf_mesh_internal.h"
 
-#define HILBERT_BITS 16 /* per axis: 65536 cells across the diameter */
+/* Bits per axis: enough for a few cells per mean spacing (finer buys no locality),
+ * at most 16 so that the key has 48 bits (4 radix passes of 12 bits). */
+static int hilbert_bits(size_t n)
+{
+    int b = 4;
+    while (b < 16 && ((size_t)1 << (2 * (b - 2))) < n) b++;
+    return b;
+}
 
 /* Skilling's transform ("Programming the Hilbert curve", AIP Conf. Proc. 707, 2004):
  * coordinates -> transposed Hilbert index, then the bits are interleaved. */
@@ -19,38 +26,37 @@ static uint64_t spread3(uint64_t v) /* bit k of v -> bit 3k */
     return v;
 }
 
-static uint64_t hilbert_key(uint32_t x0, uint32_t x1, uint32_t x2)
+/* Branch-free form of the transform: the coordinate bits are random, so branches on
+ * them would mispredict about half the time. bits <= 21. */
+static uint64_t hilbert_key(uint32_t x0, uint32_t x1, uint32_t x2, int bits)
 {
     uint32_t x[3] = {x0, x1, x2};
-    const uint32_t m = 1u << (HILBERT_BITS - 1);
+    const uint32_t m = 1u << (bits - 1);
     for (uint32_t q = m; q > 1; q >>= 1) {
         uint32_t p = q - 1;
         for (int i = 0; i < 3; i++) {
-            if (x[i] & q) {
-                x[0] ^= p;
-            } else {
-                uint32_t t = (x[0] ^ x[i]) & p;
-                x[0] ^= t;
-                x[i] ^= t;
-            }
+            uint32_t set = 0u - ((x[i] & q) != 0); /* all ones if bit q of x[i] is set */
+            uint32_t t = (x[0] ^ x[i]) & p & ~set;
+            x[0] ^= (p & set) | t;
+            x[i] ^= t;
         }
     }
     x[1] ^= x[0];
     x[2] ^= x[1];
     uint32_t t = 0;
-    for (uint32_t q = m; q > 1; q >>= 1)
-        if (x[2] & q) t ^= q - 1;
+    for (uint32_t q = m; q > 1; q >>= 1) t ^= (q - 1) & (0u - ((x[2] & q) != 0));
     x[0] ^= t;
     x[1] ^= t;
     x[2] ^= t;
     return spread3(x[0]) << 2 | spread3(x[1]) << 1 | spread3(x[2]);
 }
 
-static uint32_t quantise(double x, double inv_r)
+static uint32_t quantise(double x, double inv_r, int bits)
 {
-    double u = (x * inv_r + 1.0) * 0.5 * (double)(1u << HILBERT_BITS);
+    double top = (double)((1u << bits) - 1);
+    double u = (x * inv_r + 1.0) * 0.5 * (double)(1u << bits);
     if (!(u > 0)) return 0;
-    if (u >= (double)((1u << HILBERT_BITS) - 1)) return (1u << HILBERT_BITS) - 1;
+    if (u >= top) return (uint32_t)top;
     return (uint32_t)u;
 }
 
@@ -71,16 +77,18 @@ int sf__mesh_hilbert_order(const double *xyz, size_t n, double radius, uint32_t 
         return sf__fail(NULL, SF_ENOMEM, "mesh: no memory for the Hilbert sort (n=%zu)", n);
     }
     double inv_r = 1.0 / radius;
+    const int bits = hilbert_bits(n);
     for (size_t k = 0; k < n; k++) {
         const double *p = xyz + 3 * k;
-        a[k].key = hilbert_key(quantise(p[0], inv_r), quantise(p[1], inv_r),
-                               quantise(p[2], inv_r));
+        a[k].key = hilbert_key(quantise(p[0], inv_r, bits), quantise(p[1], inv_r, bits),
+                               quantise(p[2], inv_r, bits), bits);
         a[k].idx = (uint32_t)k;
         a[k].pad = 0;
     }
-    /* LSD radix sort, 4 passes of 12 bits over the 48-bit key; stable, so equal keys
-     * keep the input order and the result is deterministic. */
-    for (int pass = 0; pass < 4; pass++) {
+    /* LSD radix sort in passes of 12 bits over the 3*bits-bit key; stable, so equal
+     * keys keep the input order and the result is deterministic. */
+    const int passes = (3 * bits + 11) / 12;
+    for (int pass = 0; pass < passes; pass++) {
         int shift = 12 * pass;
         memset(count, 0, sizeof *count * 4096);
         for (size_t k = 0; k < n; k++) count[(a[k].key >> shift) & 4095]++;
