@@ -300,6 +300,51 @@ START_TEST(bad_input)
 }
 END_TEST
 
+START_TEST(mesh_fragments)
+{
+    sf_mesh_options mo;
+    SF_ASSERT_OK(SF_MESH_OPTIONS_DEFAULT(&mo));
+    mo.n_points = 300;
+    sf_mesh_t *mesh = NULL;
+    SF_ASSERT_OK(sf_mesh_create(&mesh, &mo));
+    size_t ne = sf_mesh_n_springs(mesh), n = sf_mesh_n_vertices(mesh), deg = 0;
+    const uint32_t *sp = sf_mesh_springs(mesh, NULL);
+    const double *w = sf_mesh_spring_dual_lengths(mesh, NULL);
+    uint8_t *br = calloc(ne, 1);
+    double wsum = 0;
+    /* cut node 7 out: every spring at node 7 broken */
+    for (size_t e = 0; e < ne; e++)
+        if (sp[2 * e] == 7 || sp[2 * e + 1] == 7) {
+            br[e] = 1;
+            wsum += w[e];
+            deg++;
+        }
+    sf_frags_options o;
+    SF_ASSERT_OK(SF_FRAGS_OPTIONS_DEFAULT(&o));
+    o.density = 2.0;
+    o.thickness = 0.01;
+    sf_frags_t *fr = NULL;
+    SF_ASSERT_OK(sf_frags_create_mesh(&fr, mesh, br, NULL, NULL, &o));
+    ck_assert_uint_eq(sf_frags_count(fr), 2);
+    ck_assert_uint_eq(sf_frags_n_nodes(fr), n);
+    const double *mass = sf_frags_masses(fr, NULL);
+    double area7 = sf_mesh_node_areas(mesh, NULL)[7];
+    /* total mass = rho h 4 pi R^2 (Voronoi areas tile the sphere) */
+    ck_assert_double_eq_tol(mass[0] + mass[1], 2.0 * 0.01 * 4 * M_PI, 1e-9);
+    ck_assert_double_eq_tol(mass[1], 2.0 * 0.01 * area7, 1e-15);
+    ck_assert_uint_eq(sf_frags_first_nodes(fr, NULL)[1], 7);
+    ck_assert_uint_eq(sf_frags_node_fragment(fr, NULL)[7], 1);
+    ck_assert_uint_eq(sf_frags_broken_boundary(fr, NULL)[1], deg);
+    ck_assert_double_eq_tol(sf_frags_fracture_area(fr, NULL)[1], 0.01 * wsum, 1e-15);
+    ck_assert_double_eq_tol(sf_frags_fracture_area(fr, NULL)[0], 0.01 * wsum, 1e-15);
+    sf_frags_free(fr);
+    SF_ASSERT_RC(sf_frags_create_mesh(&fr, mesh, NULL, NULL, NULL, NULL), SF_EINVAL);
+    ck_assert_ptr_null(fr);
+    free(br);
+    sf_mesh_free(mesh);
+}
+END_TEST
+
 Suite *sf_frags_suite(void)
 {
     Suite *s = suite_create("frags");
@@ -311,6 +356,7 @@ Suite *sf_frags_suite(void)
     tcase_add_test(tc, summary_moments);
     tcase_add_test(tc, csv_written_atomically);
     tcase_add_test(tc, bad_input);
+    tcase_add_test(tc, mesh_fragments);
     suite_add_tcase(s, tc);
     return s;
 }
