@@ -8,5 +8,6 @@
 #define SHELLFRAG_H
 #include "shellfrag/sf_common.h"
 #include "shellfrag/sf_mesh.h"
+#include "shellfrag/sf_breakup.h"
 #include "shellfrag/sf_frags.h"
 #endif /* SHELLFRAG_H */
