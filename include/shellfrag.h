@@ -8,6 +8,7 @@
 #define SHELLFRAG_H
 #include "shellfrag/sf_common.h"
 #include "shellfrag/sf_mesh.h"
+#include "shellfrag/sf_sim.h"
 #include "shellfrag/sf_breakup.h"
 #include "shellfrag/sf_frags.h"
 #endif /* SHELLFRAG_H */

@@ -1,0 +1,330 @@
+/* Building a simulation: network validation, row order, thresholds, hinges, time step,
+ * thread blocks, initial loads. Shared by sf_sim_create(), sf_sim_create_network() and
+ * sf_sim_load(). */
+#include <omp.h>
+#include <stdlib.h>
+
+#include "sf_sim_internal.h"
+
+static int cmp_pair(const void *a, const void *b)
+{
+    const uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
+    return x < y ? -1 : x > y;
+}
+
+void sf_sim_free(sf_sim_t *s)
+{
+    if (!s) return;
+    void *p[] = {s->x, s->v, s->f, s->m, s->inv_m, s->x0, s->dloss, s->xprev, s->row, s->sp,
+                 s->k0, s->eps_th, s->c, s->si, s->int_of, s->cand, s->broken, s->hinge_of,
+                 s->tri, s->tri_sp, s->tri_on, s->hv, s->hs, s->hk, s->hth0, s->h_on, s->hcand, s->blk,
+                 s->in_sp, s->log, s->out_dir, s->pvd_times, s->pvd_steps};
+    for (size_t i = 0; i < sizeof p / sizeof p[0]; i++) free(p[i]);
+    free(s);
+}
+
+/* Spring id in row order of the pair (a, b), or UINT32_MAX. */
+static uint32_t find_spring(const sf_sim_t *s, uint32_t a, uint32_t b)
+{
+    uint32_t i = a < b ? a : b, j = a < b ? b : a;
+    for (uint32_t q = s->row[i]; q < s->row[i + 1]; q++)
+        if (s->sp[q].j == j) return q;
+    return UINT32_MAX;
+}
+
+/* Threshold of spring `ext` from the counter-based RNG (independent of order/threads). */
+static double threshold(const sf_sim_options *o, uint32_t ext)
+{
+    double u = sf__u01(sf__mix64(o->seed * 0x9e3779b97f4a7c15ULL + ext));
+    switch (o->threshold_rule) {
+    case SF_THRESHOLD_UNIFORM: return o->eps_c * (1.0 + o->threshold_width * (2.0 * u - 1.0));
+    case SF_THRESHOLD_WEIBULL: return o->eps_c * pow(-log(1.0 - u), 1.0 / o->weibull_modulus);
+    default: return o->eps_c;
+    }
+}
+
+static int build_hinges(sf_sim_t *s)
+{
+    uint32_t *t1 = malloc(sizeof *t1 * s->ne), *t2 = malloc(sizeof *t2 * s->ne);
+    if (!t1 || !t2) { free(t1); free(t2); return SF_ENOMEM; }
+    for (uint32_t q = 0; q < s->ne; q++) t1[q] = t2[q] = UINT32_MAX;
+    for (uint32_t t = 0; t < s->nt; t++)
+        for (int e = 0; e < 3; e++) {
+            uint32_t q = s->tri_sp[3 * t + e];
+            if (t1[q] == UINT32_MAX) t1[q] = t; else t2[q] = t;
+        }
+    uint32_t nh = 0;
+    for (uint32_t q = 0; q < s->ne; q++) nh += (t2[q] != UINT32_MAX);
+    s->nh = nh;
+    s->hv = malloc(sizeof *s->hv * 4 * (nh ? nh : 1));
+    s->hs = malloc(sizeof *s->hs * (nh ? nh : 1));
+    s->hk = malloc(sizeof *s->hk * (nh ? nh : 1));
+    s->hth0 = malloc(sizeof *s->hth0 * (nh ? nh : 1));
+    s->h_on = malloc(nh ? nh : 1);
+    s->hcand = malloc(sizeof *s->hcand * (nh ? nh : 1));
+    s->hinge_of = malloc(sizeof *s->hinge_of * s->ne);
+    if (!s->hv || !s->hs || !s->hk || !s->hth0 || !s->h_on || !s->hcand || !s->hinge_of) {
+        free(t1); free(t2); return SF_ENOMEM;
+    }
+    const double D = s->opt.bend_scale * 3.0 * s->opt.young * pow(s->opt.thickness, 3) / 32.0;
+    uint32_t h = 0;
+    for (uint32_t q = 0; q < s->ne; q++) {
+        s->hinge_of[q] = UINT32_MAX;
+        if (t2[q] == UINT32_MAX) continue;
+        const uint32_t *A = s->tri + 3 * t1[q], *B = s->tri + 3 * t2[q];
+        uint32_t i = s->si[q], j = s->sp[q].j, a = i, b = j, c = 0, d = 0;
+        /* orient the edge as it runs in triangle A (a -> b), c its third vertex */
+        for (int e = 0; e < 3; e++) {
+            if (A[e] == i && A[(e + 1) % 3] == j) { a = i; b = j; c = A[(e + 2) % 3]; }
+            if (A[e] == j && A[(e + 1) % 3] == i) { a = j; b = i; c = A[(e + 2) % 3]; }
+        }
+        for (int e = 0; e < 3; e++)
+            if (B[e] != i && B[e] != j) d = B[e];
+        uint32_t *hv = s->hv + 4 * h;
+        hv[0] = a; hv[1] = b; hv[2] = c; hv[3] = d;
+        double g[4][3];
+        s->hth0[h] = sf__hinge_angle(s->x + 3 * a, s->x + 3 * b, s->x + 3 * c, s->x + 3 * d, g[0],
+                                     g[1], g[2], g[3]);
+        double l = s->sp[q].l0, area = 0;
+        for (int w = 0; w < 2; w++) {
+            const uint32_t *T = w ? B : A;
+            const double *p = s->x + 3 * T[0], *p1 = s->x + 3 * T[1], *p2 = s->x + 3 * T[2];
+            double u[3] = {p1[0] - p[0], p1[1] - p[1], p1[2] - p[2]};
+            double v[3] = {p2[0] - p[0], p2[1] - p[1], p2[2] - p[2]};
+            double cx = u[1] * v[2] - u[2] * v[1], cy = u[2] * v[0] - u[0] * v[2],
+                   cz = u[0] * v[1] - u[1] * v[0];
+            area += 0.5 * sqrt(cx * cx + cy * cy + cz * cz);
+        }
+        s->hk[h] = area > 0 ? 3.0 * D * l * l / area : 0.0;
+        s->hs[h] = q;
+        s->h_on[h] = 1;
+        s->hinge_of[q] = h;
+        h++;
+    }
+    free(t1);
+    free(t2);
+    return SF_OK;
+}
+
+/* omega_max^2 from springs, hinges and wall, then the damped stability limit. */
+static void time_step_limit(sf_sim_t *s)
+{
+    double w2 = 0;
+    for (uint32_t q = 0; q < s->ne; q++) {
+        double a = s->sp[q].k * (s->inv_m[s->si[q]] + s->inv_m[s->sp[q].j]);
+        if (a > w2) w2 = a;
+    }
+    double w2h = 0;
+    for (uint32_t h = 0; h < s->nh; h++) {
+        const uint32_t *hv = s->hv + 4 * h;
+        double g[4][3], a = 0;
+        sf__hinge_angle(s->x + 3 * hv[0], s->x + 3 * hv[1], s->x + 3 * hv[2], s->x + 3 * hv[3],
+                        g[0], g[1], g[2], g[3]);
+        for (int v = 0; v < 4; v++)
+            a += (g[v][0] * g[v][0] + g[v][1] * g[v][1] + g[v][2] * g[v][2]) * s->inv_m[hv[v]];
+        a *= s->hk[h];
+        if (a > w2h) w2h = a;
+    }
+    s->kwall = 0;
+    if (s->opt.wall) s->kwall = s->opt.wall_stiffness > 0 ? s->opt.wall_stiffness : 0.25 * w2;
+    double w = sqrt(w2 + w2h + s->kwall);
+    /* central differences with damping ratio z are stable for omega dt <= 2(sqrt(1+z^2)-z) */
+    double z = s->opt.zeta + (w > 0 ? s->opt.gamma / (2.0 * w) : 0);
+    s->dt_limit = w > 0 ? 2.0 / w * (sqrt(1.0 + z * z) - z) : INFINITY;
+}
+
+static int make_blocks(sf_sim_t *s)
+{
+    int T = (int)s->opt.threads;
+    if (T <= 0) T = omp_get_max_threads();
+    if (T < 1) T = 1;
+    if ((uint32_t)T > s->n) T = (int)s->n;
+    s->nthreads = T;
+    s->blk = calloc((size_t)T, sizeof *s->blk);
+    if (!s->blk) return SF_ENOMEM;
+    /* equal spring counts per block */
+    uint32_t node = 0;
+    for (int b = 0; b < T; b++) {
+        s->blk[b].lo = node;
+        uint64_t target = (uint64_t)s->ne * (uint64_t)(b + 1) / (uint64_t)T;
+        if (b == T - 1) node = s->n;
+        else
+            while (node < s->n && s->row[node] < target) node++;
+        s->blk[b].hi = node;
+    }
+    uint32_t *owner = malloc(sizeof *owner * s->n);
+    if (!owner) return SF_ENOMEM;
+    for (int b = 0; b < T; b++)
+        for (uint32_t i = s->blk[b].lo; i < s->blk[b].hi; i++) owner[i] = (uint32_t)b;
+    uint32_t *cnt = calloc((size_t)T + 1, sizeof *cnt);
+    if (!cnt) { free(owner); return SF_ENOMEM; }
+    uint64_t total = 0;
+    for (uint32_t q = 0; q < s->ne; q++)
+        if (owner[s->si[q]] != owner[s->sp[q].j]) { cnt[owner[s->sp[q].j]]++; total++; }
+    s->in_sp = malloc(sizeof *s->in_sp * (total ? total : 1));
+    if (!s->in_sp) { free(owner); free(cnt); return SF_ENOMEM; }
+    uint32_t off = 0;
+    for (int b = 0; b < T; b++) { s->blk[b].in_lo = s->blk[b].in_hi = off; off += cnt[b]; }
+    for (uint32_t q = 0; q < s->ne; q++)
+        if (owner[s->si[q]] != owner[s->sp[q].j]) s->in_sp[s->blk[owner[s->sp[q].j]].in_hi++] = q;
+    free(owner);
+    free(cnt);
+    return SF_OK;
+}
+
+#define ALLOC(p, count) \
+    do { if (!((p) = calloc((count) != 0 ? (count) : 1, sizeof *(p)))) goto nomem; } while (0)
+
+int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
+{
+    *out = NULL;
+    uint64_t *key = NULL;
+    int rc = SF_OK;
+    sf_sim_t *s = calloc(1, sizeof *s);
+    if (!s) return sf__fail(NULL, SF_ENOMEM, "sf_sim: out of memory");
+    s->opt = *opt;
+    atomic_init(&s->stop, 0);
+    const uint32_t n = net->n, ne = net->ne, nt = net->nt;
+    s->n = n; s->ne = ne; s->nt = nt;
+    ALLOC(s->x, 3 * (size_t)n); ALLOC(s->v, 3 * (size_t)n); ALLOC(s->f, 3 * (size_t)n);
+    ALLOC(s->x0, 3 * (size_t)n); ALLOC(s->m, n); ALLOC(s->inv_m, n); ALLOC(s->dloss, n);
+    ALLOC(s->row, (size_t)n + 1); ALLOC(s->sp, ne); ALLOC(s->k0, ne); ALLOC(s->eps_th, ne);
+    ALLOC(s->si, ne); ALLOC(s->int_of, ne); ALLOC(s->cand, ne); ALLOC(s->broken, ne);
+    ALLOC(key, ne);
+    memcpy(s->x, net->x, sizeof *s->x * 3 * n);
+    memcpy(s->x0, net->x, sizeof *s->x * 3 * n);
+    for (uint32_t i = 0; i < n; i++) { s->m[i] = net->m[i]; s->inv_m[i] = 1.0 / net->m[i]; }
+    /* row order: sort (min, max, ext) keys; the ext index rides in a side array */
+    for (uint32_t e = 0; e < ne; e++) {
+        uint32_t a = net->springs[2 * e], b = net->springs[2 * e + 1];
+        uint32_t i = a < b ? a : b, j = a < b ? b : a;
+        key[e] = ((uint64_t)i << 32) | j;
+    }
+    {
+        /* stable order by pair: sort (pair, ext) packed as two arrays via index sort */
+        uint64_t *tmp = malloc(sizeof *tmp * 2 * (ne ? ne : 1));
+        if (!tmp) goto nomem;
+        for (uint32_t e = 0; e < ne; e++) { tmp[2 * e] = key[e]; tmp[2 * e + 1] = e; }
+        qsort(tmp, ne, 2 * sizeof *tmp, cmp_pair);
+        for (uint32_t q = 0; q < ne; q++) {
+            uint32_t e = (uint32_t)tmp[2 * q + 1];
+            if (q > 0 && tmp[2 * q] == tmp[2 * q - 2]) {
+                unsigned first = (unsigned)tmp[2 * q - 1];
+                free(tmp);
+                rc = sf__fail(NULL, SF_EINVAL, "springs %u and %u join the same nodes", first,
+                              (unsigned)e);
+                goto fail;
+            }
+            s->si[q] = (uint32_t)(tmp[2 * q] >> 32);
+            s->sp[q].j = (uint32_t)tmp[2 * q];
+            s->sp[q].ext = e;
+            s->int_of[e] = q;
+            const double *xi = net->x + 3 * s->si[q], *xj = net->x + 3 * s->sp[q].j;
+            double dx = xj[0] - xi[0], dy = xj[1] - xi[1], dz = xj[2] - xi[2];
+            s->sp[q].l0 = net->l0 ? net->l0[e] : sqrt(dx * dx + dy * dy + dz * dz);
+            s->sp[q].k = s->k0[q] = net->k[e];
+            s->eps_th[q] = net->eps ? net->eps[e] : threshold(opt, e);
+            s->sp[q].lcrit = s->sp[q].l0 * (1.0 + s->eps_th[q]);
+        }
+        free(tmp);
+    }
+    free(key);
+    key = NULL;
+    for (uint32_t q = 0; q < ne; q++) s->row[s->si[q] + 1]++;
+    for (uint32_t i = 0; i < n; i++) s->row[i + 1] += s->row[i];
+    for (uint32_t q = 0; q < ne; q++)
+        if (!(s->sp[q].l0 > 0)) {
+            rc = sf__fail(NULL, SF_EINVAL, "spring %u: rest length %g, need > 0", s->sp[q].ext,
+                     s->sp[q].l0);
+            goto fail;
+        }
+    if (opt->zeta > 0) {
+        ALLOC(s->c, ne);
+        for (uint32_t q = 0; q < ne; q++) {
+            double mi = s->m[s->si[q]], mj = s->m[s->sp[q].j];
+            s->c[q] = opt->zeta * 2.0 * sqrt(s->sp[q].k * mi * mj / (mi + mj));
+        }
+    }
+    if (nt) {
+        ALLOC(s->tri, 3 * (size_t)nt); ALLOC(s->tri_sp, 3 * (size_t)nt); ALLOC(s->tri_on, nt);
+        memcpy(s->tri, net->tri, sizeof *s->tri * 3 * nt);
+        for (uint32_t t = 0; t < nt; t++) {
+            s->tri_on[t] = 1;
+            for (int e = 0; e < 3; e++) {
+                uint32_t q = find_spring(s, s->tri[3 * t + e], s->tri[3 * t + (e + 1) % 3]);
+                if (q == UINT32_MAX) {
+                    rc = sf__fail(NULL, SF_EINVAL, "triangle %u: edge (%u, %u) is not a spring", t,
+                             s->tri[3 * t + e], s->tri[3 * t + (e + 1) % 3]);
+                    goto fail;
+                }
+                s->tri_sp[3 * t + e] = q;
+            }
+        }
+    }
+    if (opt->p0 > 0) {
+        if (!nt) { rc = sf__fail(NULL, SF_EINVAL, "p0=%g needs triangles (network has none)", opt->p0); goto fail; }
+        ALLOC(s->xprev, 3 * (size_t)n);
+    }
+    if (opt->bending) {
+        if (!nt) { rc = sf__fail(NULL, SF_EINVAL, "bending=1 needs triangles (network has none)"); goto fail; }
+        if (build_hinges(s)) goto nomem;
+    }
+    time_step_limit(s);
+    if (opt->dt > 0) {
+        if (opt->dt > s->dt_limit) {
+            rc = sf__fail(NULL, SF_EUNSTABLE, "dt=%g above the stability limit 2/omega_max=%g",
+                     opt->dt, s->dt_limit);
+            goto fail;
+        }
+        s->dt = opt->dt;
+    } else {
+        s->dt = opt->dt_safety * s->dt_limit;
+    }
+    if (!(s->dt > 0) || !sf__finite(s->dt)) {
+        rc = sf__fail(NULL, SF_EINVAL, "no finite stable time step (dt=%g)", s->dt);
+        goto fail;
+    }
+    double R = opt->radius > 0 ? opt->radius : net->radius;
+    if (!(R > 0)) {
+        double sum = 0;
+        for (uint32_t i = 0; i < n; i++)
+            sum += sqrt(s->x[3 * i] * s->x[3 * i] + s->x[3 * i + 1] * s->x[3 * i + 1] +
+                        s->x[3 * i + 2] * s->x[3 * i + 2]);
+        R = sum / n;
+    }
+    s->radius = R;
+    s->omega_b = sqrt(2.0 * opt->young / opt->density) / R;
+    {
+        double Tb = 2.0 * M_PI / s->omega_b;
+        if (!(s->opt.quiet_time > 0)) s->opt.quiet_time = 3.0 * Tb;
+        if (!(s->opt.t_max > 0)) s->opt.t_max = 10.0 * Tb;
+    }
+    if (make_blocks(s)) goto nomem;
+    /* initial loads */
+    s->z_wall = INFINITY;
+    for (uint32_t i = 0; i < n; i++) {
+        double *xi = s->x + 3 * i, r = sqrt(xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2]);
+        if (r > 0)
+            for (int d = 0; d < 3; d++) s->v[3 * i + d] = opt->v0 * xi[d] / r;
+        if (opt->wall) s->v[3 * i + 2] -= opt->wall_speed;
+        if (xi[2] < s->z_wall) s->z_wall = xi[2];
+    }
+    s->z_wall = opt->wall ? s->z_wall - opt->wall_gap : -INFINITY;
+    s->fused_ok = !s->c && !s->nh && !(opt->p0 > 0);
+    s->t_last_break = 0;
+    sf__sim_compute_forces(s, 0);
+    s->forces_valid = 1;
+    {
+        sf_sim_energy e = {.struct_size = sizeof e};
+        sf__sim_energy(s, &e);
+        s->e_input = e.kinetic + e.elastic + e.hinge + e.wall + e.broken;
+    }
+    *out = s;
+    return SF_OK;
+nomem:
+    rc = sf__fail(NULL, SF_ENOMEM, "sf_sim: out of memory (%u nodes, %u springs)", n, ne);
+fail:
+    free(key);
+    sf_sim_free(s);
+    return rc;
+}

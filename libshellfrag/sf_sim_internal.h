@@ -1,0 +1,108 @@
+/* Private definition of the simulation handle, shared by the sf_sim*.c files. */
+#ifndef SHELLFRAG_SF_SIM_INTERNAL_H
+#define SHELLFRAG_SF_SIM_INTERNAL_H
+#include <stdatomic.h>
+
+#include "shellfrag/sf_sim.h"
+#include "sf_internal.h"
+
+/*
+ * Springs are stored in "row" order: sorted by (i, j) with i < j, so the springs of
+ * node i are the contiguous range row[i] .. row[i+1]-1 and the spring's index in that
+ * order is its internal id. One 32-byte record holds everything the force loop reads.
+ * A broken spring has k = 0 and lcrit = +inf: no branch in the force loop.
+ */
+typedef struct sf__spring {
+    double k;     /* stiffness, 0 once broken */
+    double l0;    /* rest length */
+    double lcrit; /* l0 (1 + eps_threshold): breaks when l > lcrit; +inf once broken */
+    uint32_t j;   /* the other node (> i) */
+    uint32_t ext; /* index in the caller's (mesh / network) order */
+} sf__spring;
+
+/* Thread block: nodes [lo, hi); incoming cross springs in[in_lo .. in_hi) (spring ids
+ * whose lower node is below lo and upper node inside the block, sorted by id). */
+typedef struct sf__block {
+    uint32_t lo, hi, in_lo, in_hi;
+    uint32_t n_cand, pad_;
+} sf__block;
+
+struct sf_sim {
+    char errmsg[SF__ERRMSG_LEN];
+    sf_sim_options opt;
+    atomic_int stop;
+    int nthreads;
+
+    uint32_t n, ne, nt, nh;
+
+    /* nodes */
+    double *x, *v, *f, *m, *inv_m, *x0, *dloss, *xprev;
+    /* springs (internal row order) */
+    uint32_t *row;   /* [n+1] */
+    sf__spring *sp;  /* [ne] */
+    double *k0;      /* [ne] original stiffness */
+    double *eps_th;  /* [ne] breaking strain */
+    double *c;       /* [ne] dashpot coefficient zeta 2 sqrt(k mu), NULL if zeta == 0 */
+    uint32_t *si;    /* [ne] lower node i of each spring */
+    uint32_t *int_of; /* [ne] external -> internal */
+    uint32_t *cand;  /* [ne] break candidates, partitioned by block */
+    uint8_t *broken; /* [ne] external order */
+    uint32_t *hinge_of; /* [ne] internal spring -> hinge or UINT32_MAX (NULL if none) */
+    /* triangles */
+    uint32_t *tri;     /* [nt][3] */
+    uint32_t *tri_sp;  /* [nt][3] internal spring ids */
+    uint8_t *tri_on;   /* [nt] pressure acts on it at the last force evaluation */
+    /* hinges: edge (a, b), wings c (triangle a b c) and d (triangle b a d) */
+    uint32_t *hv;      /* [nh][4] */
+    uint32_t *hs;      /* [nh] internal spring id */
+    double *hk, *hth0; /* [nh] */
+    uint8_t *h_on;     /* [nh] */
+    uint32_t *hcand;   /* [nh] springs over the combined criterion (theta_c > 0) */
+    uint32_t n_hcand;
+    int oom;           /* the break log could not grow during a step */
+    /* thread blocks */
+    sf__block *blk;    /* [nthreads] */
+    uint32_t *in_sp;   /* incoming cross springs of all blocks */
+
+    /* state */
+    double t, dt, dt_limit, omega_b, radius, z_wall, kwall, t_last_break;
+    uint64_t steps;
+    uint64_t n_broken;
+    double e_input, w_press, e_broken;
+    int forces_valid, fused_ok;
+
+    /* break log */
+    sf_sim_break *log;
+    size_t n_log, cap_log;
+
+    /* callbacks and output (not saved) */
+    sf_progress_fn progress;
+    void *progress_user;
+    uint64_t progress_every;
+    char *out_dir;
+    uint64_t vtp_every, csv_every;
+    double *pvd_times;
+    uint64_t *pvd_steps;
+    size_t n_pvd, cap_pvd;
+};
+
+/* Internal network description (external order), shared by the constructors and load. */
+typedef struct sf__net {
+    uint32_t n, ne, nt, pad_;
+    const double *x, *m;
+    const uint32_t *springs;
+    const double *l0, *k, *eps; /* eps may be NULL: from options */
+    const uint32_t *tri;        /* may be NULL if nt == 0 */
+    double radius;              /* 0: mean |x| */
+} sf__net;
+
+int sf__sim_options_load(sf_sim_options *out, const sf_sim_options *user, char *err);
+int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt);
+void sf__sim_compute_forces(sf_sim_t *s, int advanced);
+int sf__sim_output_step(sf_sim_t *s);
+void sf__sim_energy(const sf_sim_t *s, sf_sim_energy *e);
+int sf__sim_log_push(sf_sim_t *s, uint32_t spring_ext, double strain);
+double sf__hinge_angle(const double *xa, const double *xb, const double *xc, const double *xd,
+                       double *ga, double *gb, double *gc, double *gd);
+
+#endif

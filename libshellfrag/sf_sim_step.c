@@ -1,0 +1,493 @@
+/*
+ * The time step: velocity Verlet over the spring network, breaking, extra forces
+ * (hinges, pressure, wall, viscous damping) and the energy ledger.
+ *
+ * Determinism whatever the thread count: the nodes are split into contiguous blocks
+ * (Hilbert order, so blocks are compact patches); a thread owns one block and writes
+ * only the forces of its own nodes. A spring (i, j), i < j, is computed in row i and its
+ * reaction scattered to f_j when j is in the same block; a spring crossing from a lower
+ * block is computed a second time by the owner of j ("incoming" springs, done first).
+ * Either way every f_n receives its contributions in the order of the spring index
+ * (i, j), from 0.0, so the sums are bitwise the same for any partition. Hinges and
+ * pressure scatter into shared nodes, so they run on one thread in a fixed order.
+ * Global sums (energies) are computed serially in a fixed order.
+ */
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC optimize("O3")
+#endif
+#include <omp.h>
+#include <stdlib.h>
+
+#include "sf_sim_internal.h"
+
+#define ALWAYS_INLINE static inline __attribute__((always_inline))
+
+/* Signed dihedral angle of hinge (a, b; c, d) and its gradient with respect to the four
+ * vertices (Bridson et al. 2003): theta = 0 when flat, > 0 on a convex (outward) fold. */
+double sf__hinge_angle(const double *xa, const double *xb, const double *xc, const double *xd,
+                       double *ga, double *gb, double *gc, double *gd)
+{
+    double e[3], ac[3], ad[3], bc[3], bd[3], n1[3], n2[3];
+    for (int k = 0; k < 3; k++) {
+        e[k] = xb[k] - xa[k];
+        ac[k] = xc[k] - xa[k];
+        ad[k] = xd[k] - xa[k];
+        bc[k] = xc[k] - xb[k];
+        bd[k] = xd[k] - xb[k];
+    }
+    /* n1 = e x ac (triangle a b c), n2 = (a - b) x (d - b) = -e x bd (triangle b a d) */
+    n1[0] = e[1] * ac[2] - e[2] * ac[1];
+    n1[1] = e[2] * ac[0] - e[0] * ac[2];
+    n1[2] = e[0] * ac[1] - e[1] * ac[0];
+    n2[0] = -(e[1] * bd[2] - e[2] * bd[1]);
+    n2[1] = -(e[2] * bd[0] - e[0] * bd[2]);
+    n2[2] = -(e[0] * bd[1] - e[1] * bd[0]);
+    double le = sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+    double q1 = n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2];
+    double q2 = n2[0] * n2[0] + n2[1] * n2[1] + n2[2] * n2[2];
+    if (!(le > 0) || !(q1 > 0) || !(q2 > 0)) {
+        for (int k = 0; k < 3; k++) ga[k] = gb[k] = gc[k] = gd[k] = 0;
+        return 0;
+    }
+    double cx[3] = {n1[1] * n2[2] - n1[2] * n2[1], n1[2] * n2[0] - n1[0] * n2[2],
+                    n1[0] * n2[1] - n1[1] * n2[0]};
+    double sn = (cx[0] * e[0] + cx[1] * e[1] + cx[2] * e[2]) / le;
+    double cs = n1[0] * n2[0] + n1[1] * n2[1] + n1[2] * n2[2];
+    double theta = -atan2(sn, cs);
+    double ue[3] = {e[0] / le, e[1] / le, e[2] / le};
+    double c1b = (bc[0] * ue[0] + bc[1] * ue[1] + bc[2] * ue[2]) / q1;
+    double c1a = (ac[0] * ue[0] + ac[1] * ue[1] + ac[2] * ue[2]) / q1;
+    double c2b = (bd[0] * ue[0] + bd[1] * ue[1] + bd[2] * ue[2]) / q2;
+    double c2a = (ad[0] * ue[0] + ad[1] * ue[1] + ad[2] * ue[2]) / q2;
+    for (int k = 0; k < 3; k++) {
+        gc[k] = le * n1[k] / q1;
+        gd[k] = le * n2[k] / q2;
+        ga[k] = c1b * n1[k] + c2b * n2[k];
+        gb[k] = -c1a * n1[k] - c2a * n2[k];
+    }
+    return theta;
+}
+
+/* Spring forces of one block; returns the number of break candidates it recorded. */
+ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, const sf__block *B, const int damped,
+                                     const double hkick)
+{
+    const double *restrict x = s->x;
+    double *restrict f = s->f;
+    double *restrict v = s->v;
+    const sf__spring *restrict sp = s->sp;
+    const uint32_t *restrict row = s->row;
+    const double *restrict c = s->c;
+    const uint32_t lo = B->lo, hi = B->hi;
+    uint32_t *restrict cand = s->cand + row[lo];
+    uint32_t nc = 0;
+    const double dt = s->dt;
+    for (uint32_t i = lo; i < hi; i++) f[3 * i] = f[3 * i + 1] = f[3 * i + 2] = 0.0;
+    /* springs from lower blocks, in spring order: only the reaction on our node j */
+    for (uint32_t p = B->in_lo; p < B->in_hi; p++) {
+        const uint32_t q = s->in_sp[p], i = s->si[q], j = sp[q].j;
+        const double dx = x[3 * j] - x[3 * i], dy = x[3 * j + 1] - x[3 * i + 1],
+                     dz = x[3 * j + 2] - x[3 * i + 2];
+        const double r = sqrt(dx * dx + dy * dy + dz * dz);
+        double g = sp[q].k * (r - sp[q].l0) / r;
+        if (damped) {
+            const double dvd = (v[3 * j] - v[3 * i]) * dx + (v[3 * j + 1] - v[3 * i + 1]) * dy +
+                               (v[3 * j + 2] - v[3 * i + 2]) * dz;
+            g += c[q] * dvd / (r * r);
+        }
+        f[3 * j] -= g * dx;
+        f[3 * j + 1] -= g * dy;
+        f[3 * j + 2] -= g * dz;
+    }
+    for (uint32_t i = lo; i < hi; i++) {
+        const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
+        double fx = f[3 * i], fy = f[3 * i + 1], fz = f[3 * i + 2], loss = 0;
+        double vxi = 0, vyi = 0, vzi = 0;
+        if (damped) { vxi = v[3 * i]; vyi = v[3 * i + 1]; vzi = v[3 * i + 2]; }
+        const uint32_t qe = row[i + 1];
+        for (uint32_t q = row[i]; q < qe; q++) {
+            const uint32_t j = sp[q].j;
+            const double dx = x[3 * j] - xi, dy = x[3 * j + 1] - yi, dz = x[3 * j + 2] - zi;
+            const double r = sqrt(dx * dx + dy * dy + dz * dz);
+            double g = sp[q].k * (r - sp[q].l0) / r;
+            if (damped) {
+                const double dvd =
+                    (v[3 * j] - vxi) * dx + (v[3 * j + 1] - vyi) * dy + (v[3 * j + 2] - vzi) * dz;
+                const double gd = c[q] * dvd / (r * r);
+                g += gd;
+                loss += gd * dvd;
+            }
+            fx += g * dx;
+            fy += g * dy;
+            fz += g * dz;
+            if (j < hi) {
+                f[3 * j] -= g * dx;
+                f[3 * j + 1] -= g * dy;
+                f[3 * j + 2] -= g * dz;
+            }
+            if (__builtin_expect(r > sp[q].lcrit, 0)) cand[nc++] = q;
+        }
+        if (damped) s->dloss[i] += dt * loss;
+        f[3 * i] = fx;
+        f[3 * i + 1] = fy;
+        f[3 * i + 2] = fz;
+        if (hkick != 0.0) {
+            const double a = hkick * s->inv_m[i];
+            v[3 * i] += a * fx;
+            v[3 * i + 1] += a * fy;
+            v[3 * i + 2] += a * fz;
+        }
+    }
+    return nc;
+}
+
+/* Per-node forces that only touch the node itself: viscous damping and the wall. */
+static void block_node_forces(sf_sim_t *s, const sf__block *B)
+{
+    const double gam = s->opt.gamma, kw = s->kwall, zw = s->z_wall, dt = s->dt;
+    for (uint32_t i = B->lo; i < B->hi; i++) {
+        double *fi = s->f + 3 * i, *vi = s->v + 3 * i;
+        if (gam > 0) {
+            double gm = gam * s->m[i];
+            fi[0] -= gm * vi[0];
+            fi[1] -= gm * vi[1];
+            fi[2] -= gm * vi[2];
+            s->dloss[i] += dt * gm * (vi[0] * vi[0] + vi[1] * vi[1] + vi[2] * vi[2]);
+        }
+        if (kw > 0 && s->x[3 * i + 2] < zw) fi[2] += kw * s->m[i] * (zw - s->x[3 * i + 2]);
+    }
+}
+
+static int pressure_on(const sf_sim_t *s, uint32_t t)
+{
+    if (s->opt.pressure_mode == SF_PRESSURE_PULSE) return s->t < s->opt.pulse_duration;
+    if (s->opt.pressure_mode == SF_PRESSURE_INTACT) {
+        const uint32_t *q = s->tri_sp + 3 * t;
+        return s->sp[q[0]].k > 0 && s->sp[q[1]].k > 0 && s->sp[q[2]].k > 0;
+    }
+    return 1;
+}
+
+static void area_vector(const double *a, const double *b, const double *c, double *n)
+{
+    double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    double w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    n[0] = 0.5 * (u[1] * w[2] - u[2] * w[1]);
+    n[1] = 0.5 * (u[2] * w[0] - u[0] * w[2]);
+    n[2] = 0.5 * (u[0] * w[1] - u[1] * w[0]);
+}
+
+/* Pressure forces (serial, triangle order). When the nodes moved from xprev, add the
+ * exact work P0 * (volume swept by each loaded triangle moving linearly): the area
+ * vector is quadratic along the path (Simpson is exact) and the centroid moves straight,
+ * so on a closed surface the sum is exactly P0 * (V(t+dt) - V(t)). */
+static void pressure_forces(sf_sim_t *s, int advanced)
+{
+    const double P = s->opt.p0;
+    double work = 0;
+    for (uint32_t t = 0; t < s->nt; t++) {
+        const uint32_t *v = s->tri + 3 * t;
+        int on = pressure_on(s, t);
+        if (advanced && (on || s->tri_on[t])) {
+            double n0[3], nh[3], n1[3], mid[3][3], dc[3] = {0, 0, 0};
+            for (int k = 0; k < 3; k++)
+                for (int d = 0; d < 3; d++) {
+                    mid[k][d] = 0.5 * (s->xprev[3 * v[k] + d] + s->x[3 * v[k] + d]);
+                    dc[d] += (s->x[3 * v[k] + d] - s->xprev[3 * v[k] + d]) / 3.0;
+                }
+            area_vector(s->xprev + 3 * v[0], s->xprev + 3 * v[1], s->xprev + 3 * v[2], n0);
+            area_vector(mid[0], mid[1], mid[2], nh);
+            area_vector(s->x + 3 * v[0], s->x + 3 * v[1], s->x + 3 * v[2], n1);
+            double sw = 0;
+            for (int d = 0; d < 3; d++) sw += dc[d] * (n0[d] + 4.0 * nh[d] + n1[d]) / 6.0;
+            work += P * sw * 0.5 * (double)(on + s->tri_on[t]);
+        }
+        s->tri_on[t] = (uint8_t)on;
+        if (!on) continue;
+        double n[3];
+        area_vector(s->x + 3 * v[0], s->x + 3 * v[1], s->x + 3 * v[2], n);
+        for (int k = 0; k < 3; k++)
+            for (int d = 0; d < 3; d++) s->f[3 * v[k] + d] += P * n[d] / 3.0;
+    }
+    s->w_press += work;
+}
+
+static double spring_strain(const sf_sim_t *s, uint32_t q, double *r_out)
+{
+    const double *xi = s->x + 3 * s->si[q], *xj = s->x + 3 * s->sp[q].j;
+    double dx = xj[0] - xi[0], dy = xj[1] - xi[1], dz = xj[2] - xi[2];
+    double r = sqrt(dx * dx + dy * dy + dz * dz);
+    if (r_out) *r_out = r;
+    return (r - s->sp[q].l0) / s->sp[q].l0;
+}
+
+static double hinge_theta(const sf_sim_t *s, uint32_t h)
+{
+    const uint32_t *hv = s->hv + 4 * h;
+    double g[4][3];
+    return sf__hinge_angle(s->x + 3 * hv[0], s->x + 3 * hv[1], s->x + 3 * hv[2], s->x + 3 * hv[3],
+                           g[0], g[1], g[2], g[3]);
+}
+
+/* Hinge forces (serial, hinge order) and combined-criterion candidates. */
+static void hinge_forces(sf_sim_t *s)
+{
+    s->n_hcand = 0;
+    for (uint32_t h = 0; h < s->nh; h++) {
+        if (!s->h_on[h]) continue;
+        const uint32_t *hv = s->hv + 4 * h;
+        double g[4][3];
+        double th = sf__hinge_angle(s->x + 3 * hv[0], s->x + 3 * hv[1], s->x + 3 * hv[2],
+                                    s->x + 3 * hv[3], g[0], g[1], g[2], g[3]);
+        double dth = th - s->hth0[h], a = -s->hk[h] * dth;
+        for (int k = 0; k < 4; k++)
+            for (int d = 0; d < 3; d++) s->f[3 * hv[k] + d] += a * g[k][d];
+        if (s->opt.theta_c > 0) {
+            uint32_t q = s->hs[h];
+            double eps = spring_strain(s, q, NULL), ep = eps > 0 ? eps : 0;
+            double crit = (ep / s->eps_th[q]) * (ep / s->eps_th[q]) + fabs(dth) / s->opt.theta_c;
+            if (crit >= 1.0) s->hcand[s->n_hcand++] = q;
+        }
+    }
+}
+
+static double criterion(const sf_sim_t *s, uint32_t q)
+{
+    double eps = spring_strain(s, q, NULL), ep = eps > 0 ? eps : 0;
+    double c = ep / s->eps_th[q];
+    if (s->opt.theta_c > 0 && s->hinge_of && s->hinge_of[q] != UINT32_MAX &&
+        s->h_on[s->hinge_of[q]]) {
+        uint32_t h = s->hinge_of[q];
+        double cc = c * c + fabs(hinge_theta(s, h) - s->hth0[h]) / s->opt.theta_c;
+        if (cc > c) c = cc;
+    }
+    return c;
+}
+
+static void break_spring(sf_sim_t *s, uint32_t q)
+{
+    sf__spring *p = s->sp + q;
+    if (p->k == 0 && s->broken[p->ext]) return;
+    double r, eps = spring_strain(s, q, &r);
+    s->e_broken += 0.5 * p->k * (r - p->l0) * (r - p->l0);
+    p->k = 0;
+    p->lcrit = INFINITY;
+    if (s->c) s->c[q] = 0;
+    s->broken[p->ext] = 1;
+    s->n_broken++;
+    s->t_last_break = s->t;
+    if (sf__sim_log_push(s, p->ext, eps)) s->oom = 1;
+    if (s->hinge_of && s->hinge_of[q] != UINT32_MAX && s->h_on[s->hinge_of[q]]) {
+        uint32_t h = s->hinge_of[q];
+        double d = hinge_theta(s, h) - s->hth0[h];
+        s->e_broken += 0.5 * s->hk[h] * d * d;
+        s->h_on[h] = 0;
+    }
+}
+
+/* Break the candidates of this force evaluation: kernel candidates in block (= spring)
+ * order, then hinge candidates in hinge order; or only the most strained one. */
+static void apply_breaks(sf_sim_t *s)
+{
+    if (s->opt.break_rule == SF_BREAK_MOST_STRAINED) {
+        uint32_t best = UINT32_MAX;
+        double bc = -1;
+        for (int b = 0; b < s->nthreads; b++) {
+            const uint32_t *cd = s->cand + s->row[s->blk[b].lo];
+            for (uint32_t k = 0; k < s->blk[b].n_cand; k++) {
+                double c = criterion(s, cd[k]);
+                if (c > bc) { bc = c; best = cd[k]; }
+            }
+        }
+        for (uint32_t k = 0; k < s->n_hcand; k++) {
+            double c = criterion(s, s->hcand[k]);
+            if (c > bc) { bc = c; best = s->hcand[k]; }
+        }
+        if (best != UINT32_MAX) break_spring(s, best);
+        return;
+    }
+    for (int b = 0; b < s->nthreads; b++) {
+        const uint32_t *cd = s->cand + s->row[s->blk[b].lo];
+        for (uint32_t k = 0; k < s->blk[b].n_cand; k++) break_spring(s, cd[k]);
+    }
+    for (uint32_t k = 0; k < s->n_hcand; k++) break_spring(s, s->hcand[k]);
+}
+
+static void serial_forces(sf_sim_t *s, int advanced)
+{
+    s->n_hcand = 0;
+    if (s->nh) hinge_forces(s);
+    if (s->opt.p0 > 0) pressure_forces(s, advanced);
+    apply_breaks(s);
+}
+
+static void block_forces(sf_sim_t *s, int b, double hkick)
+{
+    sf__block *B = s->blk + b;
+    if (s->c) B->n_cand = block_springs(s, B, 1, 0.0);
+    else if (hkick != 0.0) B->n_cand = block_springs(s, B, 0, hkick);
+    else B->n_cand = block_springs(s, B, 0, 0.0);
+    if (s->opt.gamma > 0 || s->kwall > 0) block_node_forces(s, B);
+}
+
+void sf__sim_compute_forces(sf_sim_t *s, int advanced)
+{
+#pragma omp parallel num_threads(s->nthreads) if (s->nthreads > 1)
+    block_forces(s, omp_get_thread_num(), 0.0);
+    serial_forces(s, advanced);
+}
+
+static void block_drift(sf_sim_t *s, int b)
+{
+    const sf__block *B = s->blk + b;
+    const double dt = s->dt, h = 0.5 * dt;
+    double *restrict x = s->x, *restrict v = s->v;
+    const double *restrict f = s->f, *restrict im = s->inv_m;
+    if (s->xprev) memcpy(s->xprev + 3 * B->lo, x + 3 * B->lo, sizeof *x * 3 * (B->hi - B->lo));
+    for (uint32_t i = B->lo; i < B->hi; i++) {
+        const double a = h * im[i];
+        for (int d = 0; d < 3; d++) {
+            v[3 * i + d] += a * f[3 * i + d];
+            x[3 * i + d] += dt * v[3 * i + d];
+        }
+    }
+}
+
+static void block_kick(sf_sim_t *s, int b)
+{
+    const sf__block *B = s->blk + b;
+    const double h = 0.5 * s->dt;
+    for (uint32_t i = B->lo; i < B->hi; i++) {
+        const double a = h * s->inv_m[i];
+        for (int d = 0; d < 3; d++) s->v[3 * i + d] += a * s->f[3 * i + d];
+    }
+}
+
+/* One velocity Verlet step. The second half kick is fused into the force loop when no
+ * serial force (hinge, pressure) follows and no dashpot reads velocities. */
+static void one_step(sf_sim_t *s)
+{
+    const int fused = s->fused_ok && !(s->opt.gamma > 0) && !(s->kwall > 0);
+    const double hkick = fused ? 0.5 * s->dt : 0.0;
+    const int T = s->nthreads;
+#pragma omp parallel num_threads(T) if (T > 1)
+    {
+        int b = omp_get_thread_num();
+        block_drift(s, b);
+#pragma omp barrier
+#pragma omp single
+        {
+            s->t = (double)(s->steps + 1) * s->dt;
+            s->steps++;
+        }
+        block_forces(s, b, hkick);
+#pragma omp barrier
+#pragma omp single
+        serial_forces(s, 1);
+        if (!fused) block_kick(s, b);
+    }
+}
+
+static int report(sf_sim_t *s, uint64_t total, double t_end)
+{
+    sf_progress p;
+    memset(&p, 0, sizeof p);
+    p.struct_size = sizeof p;
+    p.step = s->steps;
+    p.step_total = total;
+    p.broken = s->n_broken;
+    p.time = s->t;
+    p.time_end = t_end;
+    p.fraction = total ? (double)s->steps / (double)total : (t_end > 0 ? s->t / t_end : -1);
+    if (p.fraction > 1) p.fraction = 1;
+    double k = 0;
+    for (uint32_t i = 0; i < s->n; i++) {
+        const double *v = s->v + 3 * i;
+        k += 0.5 * s->m[i] * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    }
+    p.energy_kinetic = k;
+    return s->progress(&p, s->progress_user);
+}
+
+/* Advance up to n steps, or until relaxed when run != 0. */
+static int advance(sf_sim_t *s, uint64_t n, int run)
+{
+    s->errmsg[0] = 0;
+    const uint64_t total = run ? 0 : s->steps + n;
+    int rc = SF_OK;
+    if (!s->forces_valid) { sf__sim_compute_forces(s, 0); s->forces_valid = 1; }
+    for (uint64_t k = 0; run || k < n; k++) {
+        if (run) {
+            if (s->t >= s->opt.t_max) break;
+            if (s->opt.stop_rule == SF_STOP_QUIET && s->t >= s->opt.t_min &&
+                s->t - s->t_last_break >= s->opt.quiet_time)
+                break;
+        }
+        if (atomic_load(&s->stop)) {
+            rc = sf__fail(s->errmsg, SF_ECANCELED, "sf_sim: stop requested at step %llu",
+                          (unsigned long long)s->steps);
+            break;
+        }
+        one_step(s);
+        if (s->oom) {
+            s->oom = 0;
+            rc = sf__fail(s->errmsg, SF_ENOMEM, "sf_sim: break log could not grow at step %llu",
+                          (unsigned long long)s->steps);
+            break;
+        }
+        if (s->out_dir && (rc = sf__sim_output_step(s)) != SF_OK) break;
+        if (s->progress && s->steps % s->progress_every == 0 &&
+            report(s, total, run ? s->opt.t_max : 0) != 0) {
+            rc = sf__fail(s->errmsg, SF_ECANCELED, "sf_sim: canceled by the progress callback at step %llu",
+                          (unsigned long long)s->steps);
+            break;
+        }
+    }
+    atomic_store(&s->stop, 0);
+    return rc;
+}
+
+int sf_sim_step(sf_sim_t *s, uint64_t n)
+{
+    if (!s) return sf__fail(NULL, SF_EINVAL, "sf_sim_step: sim is NULL");
+    return advance(s, n, 0);
+}
+
+int sf_sim_run(sf_sim_t *s)
+{
+    if (!s) return sf__fail(NULL, SF_EINVAL, "sf_sim_run: sim is NULL");
+    return advance(s, 0, 1);
+}
+
+void sf__sim_energy(const sf_sim_t *s, sf_sim_energy *e)
+{
+    double kin = 0, el = 0, hg = 0, wl = 0, dm = 0;
+    for (uint32_t i = 0; i < s->n; i++) {
+        const double *v = s->v + 3 * i;
+        kin += 0.5 * s->m[i] * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        dm += s->dloss[i];
+        double pen = s->z_wall - s->x[3 * i + 2];
+        if (s->kwall > 0 && pen > 0) wl += 0.5 * s->kwall * s->m[i] * pen * pen;
+    }
+    for (uint32_t q = 0; q < s->ne; q++) {
+        if (s->sp[q].k == 0) continue;
+        double r;
+        spring_strain(s, q, &r);
+        el += 0.5 * s->sp[q].k * (r - s->sp[q].l0) * (r - s->sp[q].l0);
+    }
+    for (uint32_t h = 0; h < s->nh; h++) {
+        if (!s->h_on[h]) continue;
+        double d = hinge_theta(s, h) - s->hth0[h];
+        hg += 0.5 * s->hk[h] * d * d;
+    }
+    e->flags = 0;
+    e->kinetic = kin;
+    e->elastic = el;
+    e->hinge = hg;
+    e->wall = wl;
+    e->pressure_work = s->w_press;
+    e->damped = dm;
+    e->broken = s->e_broken;
+    e->input = s->e_input;
+    e->balance_error = kin + el + hg + wl + dm + s->e_broken - s->e_input - s->w_press;
+}
