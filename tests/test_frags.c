@@ -345,6 +345,7 @@ START_TEST(mesh_fragments)
 }
 END_TEST
 
+Suite *sf_frags_suite(void);
 Suite *sf_frags_suite(void)
 {
     Suite *s = suite_create("frags");
