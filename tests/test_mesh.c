@@ -407,7 +407,8 @@ START_TEST(input_order_and_locality)
     double gap = 0;
     for (size_t e = 0; e < ne; e++) gap += s[2 * e + 1] - s[2 * e];
     gap /= (double)ne;
-    ck_assert_msg(gap < (double)n / 30, "mean index gap %g for n=%zu", gap, n);
+    /* along a Hilbert curve neighbours are O(sqrt n) apart on average */
+    ck_assert_msg(gap < 3 * sqrt((double)n) && gap < (double)n / 10, "mean index gap %g for n=%zu", gap, n);
     /* the generated mesh's input order is a permutation as well */
     const uint32_t *go = sf_mesh_input_order(g, NULL);
     memset(seen, 0, n);
