@@ -11,6 +11,7 @@ typedef struct build_tmp {
     uint32_t *lo_off; /* [n+1] start of node i's springs (i the smaller end) */
     uint32_t *fill;   /* [n] running counters */
     double *nrm;      /* [nt][3] unit outward normals = circumcentres / R */
+    struct cell_acc *acc; /* [n] Voronoi cell accumulators */
 } build_tmp;
 
 static void tmp_free(build_tmp *t)
@@ -18,21 +19,56 @@ static void tmp_free(build_tmp *t)
     free(t->lo_off);
     free(t->fill);
     free(t->nrm);
+    free(t->acc);
 }
 
-/* Signed area of the spherical triangle (a, b, c) on the unit sphere (Van Oosterom and
- * Strackee): positive when counter-clockwise seen from outside. The triple product is
- * taken on differences, which keeps its relative accuracy for tiny triangles. */
-static double spherical_excess(const double *a, const double *b, const double *c)
+/* Half the signed area of the spherical triangle (a, b, c) on the unit sphere, as the
+ * complex number den + i det whose argument it is (Van Oosterom and Strackee):
+ * tan(E/2) = a.(b x c) / (1 + a.b + b.c + c.a), positive when counter-clockwise seen
+ * from outside. The triple product is taken on differences, which keeps its relative
+ * accuracy for tiny triangles. */
+static void half_excess(const double *a, const double *b, const double *c, double *re,
+                        double *im)
 {
     double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
     double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    double det = a[0] * (u[1] * v[2] - u[2] * v[1]) + a[1] * (u[2] * v[0] - u[0] * v[2]) +
-                 a[2] * (u[0] * v[1] - u[1] * v[0]);
-    double den = 1.0 + (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) +
-                 (b[0] * c[0] + b[1] * c[1] + b[2] * c[2]) +
-                 (c[0] * a[0] + c[1] * a[1] + c[2] * a[2]);
-    return 2.0 * atan2(det, den);
+    *im = a[0] * (u[1] * v[2] - u[2] * v[1]) + a[1] * (u[2] * v[0] - u[0] * v[2]) +
+          a[2] * (u[0] * v[1] - u[1] * v[0]);
+    *re = 1.0 + (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) +
+          (b[0] * c[0] + b[1] * c[1] + b[2] * c[2]) + (c[0] * a[0] + c[1] * a[1] + c[2] * a[2]);
+}
+
+/*
+ * A cell's area is the sum of the arguments of its fan pieces: multiplying the complex
+ * numbers and taking one atan2 per node costs far less than one atan2 per piece. The
+ * running product's argument is unwrapped by counting crossings of the negative real
+ * axis, which is exact while every step is below pi/2 (re > 0); a node with a larger
+ * piece (only in very coarse meshes) is summed directly instead.
+ */
+typedef struct cell_acc {
+    double re, im;
+    int32_t turns; /* completed windings, in units of 2 pi */
+    int32_t direct; /* 1: a piece had re <= 0; sum this node piece by piece */
+} cell_acc;
+
+static void cell_mul(cell_acc *c, double re, double im)
+{
+    if (!(re > 0)) {
+        c->direct = 1;
+        return;
+    }
+    double r = c->re * re - c->im * im, i = c->re * im + c->im * re;
+    if (c->re < 0) {
+        if (c->im >= 0 && i < 0) c->turns++;
+        else if (c->im < 0 && i >= 0) c->turns--;
+    }
+    double s = fabs(r) + fabs(i);
+    if (s > 0x1p200 || s < 0x1p-200) { /* keep the product in range; only its angle counts */
+        r /= s;
+        i /= s;
+    }
+    c->re = r;
+    c->im = i;
 }
 
 /* Springs from the half-edges: with consistent orientation every edge appears once as
@@ -161,7 +197,8 @@ static int build_triangles(sf_mesh_t *m, build_tmp *tp, int bad, const char *wha
 static void build_springs_geometry(sf_mesh_t *m, const build_tmp *tp)
 {
     const double R = m->radius, inv_r = 1.0 / R, r2 = R * R;
-    memset(m->node_area, 0, sizeof *m->node_area * m->n);
+    cell_acc *acc = tp->acc;
+    for (size_t i = 0; i < m->n; i++) acc[i] = (cell_acc){1.0, 0.0, 0, 0};
     for (size_t e = 0; e < m->ne; e++) {
         uint32_t i = m->spring[2 * e], j = m->spring[2 * e + 1];
         const double *a = m->xyz + 3 * (size_t)i, *b = m->xyz + 3 * (size_t)j;
@@ -175,8 +212,32 @@ static void build_springs_geometry(sf_mesh_t *m, const build_tmp *tp)
         m->dual[e] = R * atan2(sqrt(cx * cx + cy * cy + cz * cz), dot);
         double ua[3] = {a[0] * inv_r, a[1] * inv_r, a[2] * inv_r};
         double ub[3] = {b[0] * inv_r, b[1] * inv_r, b[2] * inv_r};
-        m->node_area[i] += r2 * spherical_excess(ua, c1, c0);
-        m->node_area[j] += r2 * spherical_excess(ub, c0, c1);
+        double re, im;
+        half_excess(ua, c1, c0, &re, &im);
+        cell_mul(&acc[i], re, im);
+        half_excess(ub, c0, c1, &re, &im);
+        cell_mul(&acc[j], re, im);
+    }
+    for (size_t i = 0; i < m->n; i++) {
+        double half;
+        if (!acc[i].direct) {
+            half = atan2(acc[i].im, acc[i].re) + 2.0 * M_PI * (double)acc[i].turns;
+        } else {
+            half = 0;
+            const double *x = m->xyz + 3 * i;
+            double ux[3] = {x[0] * inv_r, x[1] * inv_r, x[2] * inv_r};
+            for (uint32_t q = m->csr_off[i]; q < m->csr_off[i + 1]; q++) {
+                uint32_t e = m->csr_idx[q];
+                int lower = m->spring[2 * e] == i; /* i is the i of i->j */
+                const double *c0 = tp->nrm + 3 * (size_t)m->spring_tri[2 * e];
+                const double *c1 = tp->nrm + 3 * (size_t)m->spring_tri[2 * e + 1];
+                double re, im;
+                if (lower) half_excess(ux, c1, c0, &re, &im);
+                else half_excess(ux, c0, c1, &re, &im);
+                half += atan2(im, re);
+            }
+        }
+        m->node_area[i] = r2 * 2.0 * half;
     }
 }
 
@@ -230,8 +291,9 @@ int sf__mesh_build(sf_mesh_t *m, int bad, const char *what)
         .lo_off = malloc(sizeof(uint32_t) * (m->n + 1)),
         .fill = malloc(sizeof(uint32_t) * m->n),
         .nrm = malloc(sizeof(double) * 3 * m->nt),
+        .acc = malloc(sizeof(struct cell_acc) * m->n),
     };
-    if (!tp.lo_off || !tp.fill || !tp.nrm) {
+    if (!tp.lo_off || !tp.fill || !tp.nrm || !tp.acc) {
         tmp_free(&tp);
         return sf__fail(NULL, SF_ENOMEM, "mesh: no memory for temporary arrays (n=%zu)", m->n);
     }

@@ -208,6 +208,88 @@ START_TEST(voronoi_areas_sum_to_sphere)
 }
 END_TEST
 
+/* Spherical excess of (a, b, c) on the unit sphere, signed, straight from l'Huilier's
+ * relative (Van Oosterom and Strackee), for an independent cell-area check. */
+static double excess(const double *a, const double *b, const double *c)
+{
+    double bc[3];
+    cross3(b, c, bc);
+    return 2 * atan2(dot3(a, bc), 1 + dot3(a, b) + dot3(b, c) + dot3(c, a));
+}
+
+/* Each node's area equals the direct sum of its fan pieces (x_i, c_k, c_k+1) over the
+ * circumcentres of its triangles, computed here from the triangles alone. */
+START_TEST(voronoi_areas_match_direct_fans)
+{
+    const double R = 0.7;
+    sf_mesh_t *m = make_mesh(test_n(), SF_PLACEMENT_UNIFORM, 0.5, R, 31);
+    size_t n, ne;
+    const double *x = sf_mesh_vertices(m, &n), *area = sf_mesh_node_areas(m, NULL),
+                 *w = sf_mesh_spring_dual_lengths(m, NULL);
+    const uint32_t *tri = sf_mesh_triangles(m, NULL), *spr = sf_mesh_springs(m, &ne),
+                   *st = sf_mesh_spring_triangles(m, NULL);
+    double *direct = calloc(n, sizeof *direct);
+    for (size_t e = 0; e < ne; e++) {
+        double c0[3], c1[3], d, u[3][3];
+        tri_plane(x, tri + 3 * st[2 * e], c0, &d);
+        tri_plane(x, tri + 3 * st[2 * e + 1], c1, &d);
+        for (int k = 0; k < 2; k++)
+            for (int c = 0; c < 3; c++) u[k][c] = x[3 * (size_t)spr[2 * e + k] + c] / R;
+        direct[spr[2 * e]] += R * R * excess(u[0], c1, c0);
+        direct[spr[2 * e + 1]] += R * R * excess(u[1], c0, c1);
+        ck_assert_double_eq_tol(w[e], R * acos(fmin(1, dot3(c0, c1))), 1e-6 * R);
+    }
+    for (size_t i = 0; i < n; i++)
+        ck_assert_double_eq_tol(area[i], direct[i], 1e-10 * direct[i]);
+    free(direct);
+    sf_mesh_free(m);
+}
+END_TEST
+
+/* Very coarse cells: one pole facing four points near the other pole. The pole's cell
+ * is the spherical square whose corners are the circumcentres, at polar angle
+ * atan(sqrt(2) (1 - z) / r) and azimuths 45 + 90 k degrees; the four others are equal. */
+START_TEST(huge_cells)
+{
+    double p[15] = {0, 0, 1};
+    const double z = -0.9, r = sqrt(1 - z * z);
+    for (int k = 0; k < 4; k++) {
+        p[3 + 3 * k] = r * cos(k * M_PI / 2);
+        p[4 + 3 * k] = r * sin(k * M_PI / 2);
+        p[5 + 3 * k] = z;
+    }
+    sf_mesh_t *m = NULL;
+    SF_ASSERT_OK(sf_mesh_create_from_points(&m, p, 5, NULL));
+    check_topology(m);
+    const double *a = sf_mesh_node_areas(m, NULL);
+    const uint32_t *ord = sf_mesh_input_order(m, NULL);
+    double s = 0, pole = 0, other = -1;
+    for (int i = 0; i < 5; i++) {
+        s += a[i];
+        ck_assert(a[i] > 0);
+        if (ord[i] == 0) {
+            pole = a[i];
+        } else {
+            if (other >= 0) ck_assert_double_eq_tol(a[i], other, 1e-12);
+            other = a[i];
+        }
+    }
+    ck_assert_double_eq_tol(s, 4 * M_PI, 1e-12);
+    const double phi = atan(sqrt(2.0) * (1 - z) / r), np[3] = {0, 0, 1};
+    double c[4][3];
+    for (int k = 0; k < 4; k++) {
+        c[k][0] = sin(phi) * cos(M_PI / 4 + k * M_PI / 2);
+        c[k][1] = sin(phi) * sin(M_PI / 4 + k * M_PI / 2);
+        c[k][2] = cos(phi);
+    }
+    double square = 0;
+    for (int k = 0; k < 4; k++) square += excess(np, c[k], c[(k + 1) % 4]);
+    ck_assert_double_eq_tol(pole, square, 1e-12);
+    ck_assert(pole > M_PI && pole < 2 * M_PI); /* a Voronoi cell is within a hemisphere */
+    sf_mesh_free(m);
+}
+END_TEST
+
 /* Platonic point sets have closed-form answers. Tetrahedron: cells pi R^2, dual arcs
  * R acos(-1/3) (angle between face normals), chords R sqrt(8/3). */
 START_TEST(tetrahedron_analytic)
@@ -821,6 +903,8 @@ Suite *sf_mesh_suite(void)
     tcase_add_loop_test(c, topology_uniform_and_mindist, 0, 2);
     tcase_add_test(c, delaunay_empty_circumcircle);
     tcase_add_loop_test(c, voronoi_areas_sum_to_sphere, 0, 2);
+    tcase_add_test(c, voronoi_areas_match_direct_fans);
+    tcase_add_test(c, huge_cells);
     tcase_add_test(c, tetrahedron_analytic);
     tcase_add_test(c, octahedron_analytic);
     tcase_add_test(c, cube_cocircular_faces);
