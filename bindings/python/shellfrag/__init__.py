@@ -8,7 +8,7 @@ from ._arrays import HAVE_NUMPY
 from ._errors import (Canceled, FileError, FormatError, HullError, InternalError,
                       InvalidArgument, NotFound, OutOfMemory, OutOfRange, ShellfragError,
                       StateError, UnstableTimeStep, VersionMismatch)
-from ._lib import lib as _lib, path as library_path
+from ._lib import lib as _cdll, path as library_path
 from .mesh import Mesh, mesh_options
 
-__version__ = _lib.sf_version_string().decode()
+__version__ = _cdll.sf_version_string().decode()

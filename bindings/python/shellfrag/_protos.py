@@ -3,6 +3,38 @@ from ctypes import (CFUNCTYPE, POINTER, Structure, c_char_p, c_double, c_float, 
                     c_int64, c_size_t, c_uint, c_uint8, c_uint32, c_uint64, c_void_p)
 
 CONSTANTS = {
+    'SF_BINNED_CENTER': 0,
+    'SF_BINNED_COUNT': 1,
+    'SF_BINNED_ERR': 4,
+    'SF_BINNED_MEAN': 3,
+    'SF_BINNED_NCOL': 5,
+    'SF_BINNED_XMEAN': 2,
+    'SF_BREAKUP_MASS_FIXED': 1,
+    'SF_BREAKUP_MASS_UNIFORM': 0,
+    'SF_BREAKUP_MODE_FULL': 0,
+    'SF_BREAKUP_MODE_STREAM': 1,
+    'SF_BREAKUP_Q_A': 0,
+    'SF_BREAKUP_Q_B': 1,
+    'SF_BREAKUP_Q_GENERATION': 6,
+    'SF_BREAKUP_Q_INITIAL': 7,
+    'SF_BREAKUP_Q_MASS': 2,
+    'SF_BREAKUP_Q_PERIMETER': 3,
+    'SF_BREAKUP_Q_RG': 4,
+    'SF_BREAKUP_Q_S': 5,
+    'SF_BREAKUP_SIDE_EQUAL': 1,
+    'SF_BREAKUP_SIDE_PROPORTIONAL': 0,
+    'SF_BREAKUP_TABLE_COLS': 5,
+    'SF_BREAKUP_TABLE_MASS': 0,
+    'SF_BREAKUP_TABLE_MEAN_MASS': 3,
+    'SF_BREAKUP_TABLE_RG': 1,
+    'SF_BREAKUP_TABLE_S': 2,
+    'SF_BREAK_ALL': 0,
+    'SF_BREAK_MOST_STRAINED': 1,
+    'SF_CRITICAL_ABOVE': 1,
+    'SF_CRITICAL_BELOW': -1,
+    'SF_CRITICAL_BOTH': 0,
+    'SF_CROSS_SECTION_UNIFORM': 0,
+    'SF_CROSS_SECTION_VORONOI': 1,
     'SF_ECANCELED': -6,
     'SF_EFORMAT': -10,
     'SF_EHULL': -5,
@@ -15,17 +47,158 @@ CONSTANTS = {
     'SF_ESTATE': -7,
     'SF_EUNSTABLE': -11,
     'SF_EVERSION': -3,
+    'SF_HIST_CENTER': 2,
+    'SF_HIST_COUNT': 3,
+    'SF_HIST_DENSITY': 4,
+    'SF_HIST_ERR': 5,
+    'SF_HIST_HI': 1,
+    'SF_HIST_LO': 0,
+    'SF_HIST_NCOL': 6,
+    'SF_IMAGE_COL_CX': 5,
+    'SF_IMAGE_COL_CY': 6,
+    'SF_IMAGE_COL_MASS': 0,
+    'SF_IMAGE_COL_PERIMETER': 1,
+    'SF_IMAGE_COL_PERIMETER_EDGES': 2,
+    'SF_IMAGE_COL_RG': 3,
+    'SF_IMAGE_COL_SHAPE': 4,
+    'SF_IMAGE_CONN4': 4,
+    'SF_IMAGE_CONN8': 8,
+    'SF_IMAGE_HIST_MASS': 0,
+    'SF_IMAGE_HIST_MEAN_MASS': 1,
+    'SF_IMAGE_HIST_SHAPE': 2,
+    'SF_IMAGE_MAX_PIXELS': 2147483648,
+    'SF_IMAGE_MAX_SIDE': 1048576,
+    'SF_IMAGE_THRESHOLD_OTSU': -1,
     'SF_LOG_DEBUG': 3,
     'SF_LOG_ERROR': 0,
     'SF_LOG_INFO': 2,
     'SF_LOG_WARN': 1,
+    'SF_MASS_BARYCENTRIC': 1,
+    'SF_MASS_VORONOI': 0,
     'SF_OK': 0,
     'SF_PLACEMENT_MINDIST': 1,
     'SF_PLACEMENT_UNIFORM': 0,
+    'SF_PRESSURE_ALL': 0,
+    'SF_PRESSURE_INTACT': 1,
+    'SF_PRESSURE_PULSE': 2,
+    'SF_STOP_QUIET': 0,
+    'SF_STOP_TMAX': 1,
+    'SF_THRESHOLD_COMMON': 0,
+    'SF_THRESHOLD_UNIFORM': 1,
+    'SF_THRESHOLD_WEIBULL': 2,
     'SF_VERSION_MAJOR': 0,
     'SF_VERSION_MINOR': 1,
     'SF_VERSION_PATCH': 0,
 }
+
+class sf_breakup_options(Structure):
+    _fields_ = [
+        ('struct_size', c_uint32),
+        ('generations', c_uint32),
+        ('n_initial', c_uint64),
+        ('seed', c_uint64),
+        ('p', c_double),
+        ('aspect_ratio', c_double),
+        ('m0', c_double),
+        ('side_rule', c_int32),
+        ('initial_mass', c_int32),
+        ('mode', c_int32),
+        ('n_threads', c_int32),
+        ('max_memory', c_uint64),
+        ('m_bins_per_octave', c_uint32),
+        ('rg_bins_per_octave', c_uint32),
+        ('s_bins_per_octave', c_uint32),
+        ('flags', c_uint32),
+        ('fit_m_min', c_double),
+        ('fit_m_max', c_double),
+        ('fit_rg_min', c_double),
+        ('fit_rg_max', c_double),
+        ('fit_s_small_min', c_double),
+        ('fit_s_small_max', c_double),
+        ('fit_s_large_min', c_double),
+        ('fit_s_large_max', c_double),
+    ]
+
+
+class sf_breakup_results(Structure):
+    _fields_ = [
+        ('struct_size', c_uint32),
+        ('max_generation', c_uint32),
+        ('n_fragments', c_uint64),
+        ('n_initial', c_uint64),
+        ('tau', c_double),
+        ('tau_err', c_double),
+        ('tau_theory', c_double),
+        ('alpha_shape', c_double),
+        ('alpha_shape_err', c_double),
+        ('beta_small_s', c_double),
+        ('beta_small_s_err', c_double),
+        ('beta_large_s', c_double),
+        ('beta_large_s_err', c_double),
+        ('mass_initial', c_double),
+        ('mass_final', c_double),
+        ('wall_seconds', c_double),
+        ('fit_m_min', c_double),
+        ('fit_m_max', c_double),
+        ('fit_rg_min', c_double),
+        ('fit_rg_max', c_double),
+        ('tau_bins', c_uint32),
+        ('alpha_bins', c_uint32),
+        ('beta_small_bins', c_uint32),
+        ('beta_large_bins', c_uint32),
+    ]
+
+
+class sf_collapse_fit(Structure):
+    _fields_ = [
+        ('struct_size', c_uint32),
+        ('n_pairs', c_uint32),
+        ('delta', c_double),
+        ('delta_err', c_double),
+        ('quality', c_double),
+    ]
+
+
+class sf_critical_fit(Structure):
+    _fields_ = [
+        ('struct_size', c_uint32),
+        ('n_above', c_uint32),
+        ('n_below', c_uint32),
+        ('n_bootstrap', c_uint32),
+        ('xc', c_double),
+        ('xc_err', c_double),
+        ('exponent_above', c_double),
+        ('exponent_above_err', c_double),
+        ('exponent_below', c_double),
+        ('exponent_below_err', c_double),
+        ('chi2_dof', c_double),
+    ]
+
+
+class sf_critical_options(Structure):
+    _fields_ = [
+        ('struct_size', c_uint32),
+        ('side', c_int32),
+        ('n_bootstrap', c_uint32),
+        ('flags', c_uint32),
+        ('seed', c_uint64),
+        ('xc_lo', c_double),
+        ('xc_hi', c_double),
+    ]
+
+
+class sf_cutoff_fit(Structure):
+    _fields_ = [
+        ('struct_size', c_uint32),
+        ('n_used', c_uint32),
+        ('tau', c_double),
+        ('tau_err', c_double),
+        ('m_star', c_double),
+        ('m_star_err', c_double),
+        ('amplitude', c_double),
+        ('loglik', c_double),
+    ]
+
 
 class sf_frags_options(Structure):
     _fields_ = [
@@ -53,6 +226,93 @@ class sf_frags_summary(Structure):
         ('mavg_with_largest', c_double),
         ('dust_mass_frac', c_double),
         ('kinetic_total', c_double),
+    ]
+
+
+class sf_hist_options(Structure):
+    _fields_ = [
+        ('struct_size', c_uint32),
+        ('flags', c_uint32),
+        ('lo', c_double),
+        ('hi', c_double),
+        ('base', c_double),
+        ('dust_mass', c_double),
+        ('n_realizations', c_double),
+    ]
+
+
+class sf_image_fragment(Structure):
+    _fields_ = [
+        ('struct_size', c_uint32),
+        ('label', c_uint32),
+        ('pixels', c_uint64),
+        ('mass', c_double),
+        ('perimeter_edges', c_double),
+        ('perimeter', c_double),
+        ('rg', c_double),
+        ('shape', c_double),
+        ('cx', c_double),
+        ('cy', c_double),
+        ('xmin', c_uint32),
+        ('ymin', c_uint32),
+        ('xmax', c_uint32),
+        ('ymax', c_uint32),
+        ('touches_border', c_uint32),
+        ('flags', c_uint32),
+    ]
+
+
+class sf_image_options(Structure):
+    _fields_ = [
+        ('struct_size', c_uint32),
+        ('threshold', c_int32),
+        ('invert', c_uint32),
+        ('connectivity', c_uint32),
+        ('min_size', c_uint64),
+        ('pixel_size', c_double),
+        ('mass_bin_factor', c_double),
+        ('shape_bin_factor', c_double),
+        ('fit_mass_min', c_double),
+        ('fit_mass_max', c_double),
+        ('keep_labels', c_uint32),
+        ('exclude_border', c_uint32),
+    ]
+
+
+class sf_image_summary(Structure):
+    _fields_ = [
+        ('struct_size', c_uint32),
+        ('width', c_uint32),
+        ('height', c_uint32),
+        ('maxval', c_uint32),
+        ('threshold', c_int32),
+        ('connectivity', c_uint32),
+        ('fragments', c_uint64),
+        ('dust', c_uint64),
+        ('border_fragments', c_uint64),
+        ('foreground_pixels', c_uint64),
+        ('fragment_pixels', c_uint64),
+        ('mass_fraction', c_double),
+        ('tau', c_double),
+        ('tau_err', c_double),
+        ('alpha', c_double),
+        ('alpha_err', c_double),
+        ('beta', c_double),
+        ('beta_err', c_double),
+        ('wall_s', c_double),
+        ('fit_failed', c_uint32),
+        ('flags', c_uint32),
+    ]
+
+
+class sf_ls_fit(Structure):
+    _fields_ = [
+        ('struct_size', c_uint32),
+        ('n_used', c_uint32),
+        ('slope', c_double),
+        ('slope_err', c_double),
+        ('intercept', c_double),
+        ('r2', c_double),
     ]
 
 
@@ -89,6 +349,35 @@ class sf_mesh_quality(Structure):
     ]
 
 
+class sf_powerlaw_fit(Structure):
+    _fields_ = [
+        ('struct_size', c_uint32),
+        ('discrete', c_uint32),
+        ('n', c_uint64),
+        ('n_tail', c_uint64),
+        ('n_bootstrap', c_uint64),
+        ('tau', c_double),
+        ('tau_err', c_double),
+        ('xmin', c_double),
+        ('ks', c_double),
+        ('p_value', c_double),
+        ('loglik', c_double),
+    ]
+
+
+class sf_powerlaw_options(Structure):
+    _fields_ = [
+        ('struct_size', c_uint32),
+        ('discrete', c_uint32),
+        ('n_bootstrap', c_uint32),
+        ('max_candidates', c_uint32),
+        ('seed', c_uint64),
+        ('xmin', c_double),
+        ('min_tail', c_uint32),
+        ('flags', c_uint32),
+    ]
+
+
 class sf_progress(Structure):
     _fields_ = [
         ('struct_size', c_uint32),
@@ -103,14 +392,107 @@ class sf_progress(Structure):
     ]
 
 
+class sf_sim_break(Structure):
+    _fields_ = [
+        ('struct_size', c_uint32),
+        ('spring', c_uint32),
+        ('step', c_uint64),
+        ('time', c_double),
+        ('strain', c_double),
+    ]
+
+
+class sf_sim_energy(Structure):
+    _fields_ = [
+        ('struct_size', c_uint32),
+        ('flags', c_uint32),
+        ('kinetic', c_double),
+        ('elastic', c_double),
+        ('hinge', c_double),
+        ('wall', c_double),
+        ('pressure_work', c_double),
+        ('damped', c_double),
+        ('broken', c_double),
+        ('input', c_double),
+        ('balance_error', c_double),
+    ]
+
+
+class sf_sim_network(Structure):
+    _fields_ = [
+        ('struct_size', c_uint32),
+        ('n_nodes', c_uint32),
+        ('n_springs', c_uint32),
+        ('n_triangles', c_uint32),
+        ('positions', c_void_p),
+        ('masses', c_void_p),
+        ('springs', c_void_p),
+        ('rest_lengths', c_void_p),
+        ('stiffness', c_void_p),
+        ('thresholds', c_void_p),
+        ('triangles', c_void_p),
+    ]
+
+
+class sf_sim_options(Structure):
+    _fields_ = [
+        ('struct_size', c_uint32),
+        ('threads', c_uint32),
+        ('seed', c_uint64),
+        ('young', c_double),
+        ('density', c_double),
+        ('thickness', c_double),
+        ('radius', c_double),
+        ('cross_section', c_int32),
+        ('mass_rule', c_int32),
+        ('threshold_rule', c_int32),
+        ('break_rule', c_int32),
+        ('eps_c', c_double),
+        ('threshold_width', c_double),
+        ('weibull_modulus', c_double),
+        ('zeta', c_double),
+        ('gamma', c_double),
+        ('bending', c_int32),
+        ('pressure_mode', c_int32),
+        ('bend_scale', c_double),
+        ('theta_c', c_double),
+        ('p0', c_double),
+        ('pulse_duration', c_double),
+        ('v0', c_double),
+        ('wall', c_int32),
+        ('stop_rule', c_int32),
+        ('wall_speed', c_double),
+        ('wall_gap', c_double),
+        ('wall_stiffness', c_double),
+        ('dt', c_double),
+        ('dt_safety', c_double),
+        ('quiet_time', c_double),
+        ('t_min', c_double),
+        ('t_max', c_double),
+    ]
+
+
 sf_log_fn = CFUNCTYPE(None, c_int, c_char_p, c_void_p)
 sf_progress_fn = CFUNCTYPE(c_int, c_void_p, c_void_p)
 
-STRUCTS = {'sf_frags_options': sf_frags_options, 'sf_frags_summary': sf_frags_summary, 'sf_mesh_options': sf_mesh_options, 'sf_mesh_quality': sf_mesh_quality, 'sf_progress': sf_progress}
+STRUCTS = {'sf_breakup_options': sf_breakup_options, 'sf_breakup_results': sf_breakup_results, 'sf_collapse_fit': sf_collapse_fit, 'sf_critical_fit': sf_critical_fit, 'sf_critical_options': sf_critical_options, 'sf_cutoff_fit': sf_cutoff_fit, 'sf_frags_options': sf_frags_options, 'sf_frags_summary': sf_frags_summary, 'sf_hist_options': sf_hist_options, 'sf_image_fragment': sf_image_fragment, 'sf_image_options': sf_image_options, 'sf_image_summary': sf_image_summary, 'sf_ls_fit': sf_ls_fit, 'sf_mesh_options': sf_mesh_options, 'sf_mesh_quality': sf_mesh_quality, 'sf_powerlaw_fit': sf_powerlaw_fit, 'sf_powerlaw_options': sf_powerlaw_options, 'sf_progress': sf_progress, 'sf_sim_break': sf_sim_break, 'sf_sim_energy': sf_sim_energy, 'sf_sim_network': sf_sim_network, 'sf_sim_options': sf_sim_options}
 
 # name: (restype, argtypes)
 PROTOS = {
+    'sf_breakup_copy_fragments': (c_int, [c_void_p, c_int32, c_size_t, c_size_t, c_void_p]),
+    'sf_breakup_copy_generation_counts': (c_int, [c_void_p, c_void_p, c_size_t, c_void_p]),
+    'sf_breakup_copy_table': (c_int, [c_void_p, c_int32, c_void_p, c_size_t, c_void_p]),
+    'sf_breakup_create': (c_int, [c_void_p, c_void_p]),
+    'sf_breakup_errmsg': (c_char_p, [c_void_p]),
+    'sf_breakup_free': (None, [c_void_p]),
+    'sf_breakup_get_options': (c_int, [c_void_p, c_void_p]),
+    'sf_breakup_get_results': (c_int, [c_void_p, c_void_p]),
+    'sf_breakup_memory_bytes': (c_size_t, [c_void_p]),
+    'sf_breakup_options_default': (c_int, [c_void_p, c_size_t]),
+    'sf_breakup_rectangle': (c_int, [c_double, c_double, c_void_p, c_void_p, c_void_p, c_void_p]),
+    'sf_breakup_run': (c_int, [c_void_p]),
     'sf_clear_error': (None, []),
+    'sf_critical_options_default': (c_int, [c_void_p, c_size_t]),
     'sf_frags_broken_boundary': (c_void_p, [c_void_p, c_void_p]),
     'sf_frags_com': (c_void_p, [c_void_p, c_void_p]),
     'sf_frags_com_initial': (c_void_p, [c_void_p, c_void_p]),
@@ -135,6 +517,26 @@ PROTOS = {
     'sf_frags_shape': (c_void_p, [c_void_p, c_void_p]),
     'sf_frags_write_csv': (c_int, [c_void_p, c_char_p]),
     'sf_gsl_abort_off': (None, []),
+    'sf_hist_options_default': (c_int, [c_void_p, c_size_t]),
+    'sf_image_copy_pixels': (c_int, [c_void_p, c_void_p, c_size_t, c_void_p]),
+    'sf_image_create_grey': (c_int, [c_void_p, c_uint32, c_uint32, c_uint32, c_void_p]),
+    'sf_image_free': (None, [c_void_p]),
+    'sf_image_get_size': (c_int, [c_void_p, c_void_p, c_void_p, c_void_p]),
+    'sf_image_load': (c_int, [c_void_p, c_char_p]),
+    'sf_image_load_buffer': (c_int, [c_void_p, c_void_p, c_size_t]),
+    'sf_image_options_default': (c_int, [c_void_p, c_size_t]),
+    'sf_image_save_pgm': (c_int, [c_void_p, c_char_p]),
+    'sf_image_save_png': (c_int, [c_void_p, c_char_p]),
+    'sf_image_scan': (c_int, [c_void_p, c_void_p, c_void_p]),
+    'sf_image_scan_copy_column': (c_int, [c_void_p, c_int32, c_void_p, c_size_t, c_void_p]),
+    'sf_image_scan_copy_fragments': (c_int, [c_void_p, c_void_p, c_size_t, c_size_t, c_void_p]),
+    'sf_image_scan_copy_histogram': (c_int, [c_void_p, c_int32, c_void_p, c_void_p, c_size_t, c_void_p]),
+    'sf_image_scan_file': (c_int, [c_void_p, c_char_p, c_void_p]),
+    'sf_image_scan_free': (None, [c_void_p]),
+    'sf_image_scan_get_summary': (c_int, [c_void_p, c_void_p]),
+    'sf_image_scan_labels': (c_void_p, [c_void_p, c_void_p]),
+    'sf_image_scan_write_csv': (c_int, [c_void_p, c_char_p]),
+    'sf_image_scan_write_labels_png': (c_int, [c_void_p, c_char_p]),
     'sf_last_error': (c_char_p, []),
     'sf_mesh_create': (c_int, [c_void_p, c_void_p]),
     'sf_mesh_create_from_points': (c_int, [c_void_p, c_void_p, c_size_t, c_void_p]),
@@ -160,6 +562,50 @@ PROTOS = {
     'sf_mesh_triangles': (c_void_p, [c_void_p, c_void_p]),
     'sf_mesh_vertices': (c_void_p, [c_void_p, c_void_p]),
     'sf_mesh_write_vtp': (c_int, [c_void_p, c_char_p]),
+    'sf_powerlaw_options_default': (c_int, [c_void_p, c_size_t]),
+    'sf_sim_breathing_omega': (c_double, [c_void_p]),
+    'sf_sim_broken': (c_void_p, [c_void_p, c_void_p]),
+    'sf_sim_copy_breaks': (c_int, [c_void_p, c_void_p, c_size_t, c_void_p]),
+    'sf_sim_create': (c_int, [c_void_p, c_void_p, c_void_p]),
+    'sf_sim_create_network': (c_int, [c_void_p, c_void_p, c_void_p]),
+    'sf_sim_dt': (c_double, [c_void_p]),
+    'sf_sim_dt_limit': (c_double, [c_void_p]),
+    'sf_sim_errmsg': (c_char_p, [c_void_p]),
+    'sf_sim_free': (None, [c_void_p]),
+    'sf_sim_get_energy': (c_int, [c_void_p, c_void_p]),
+    'sf_sim_load': (c_int, [c_void_p, c_char_p]),
+    'sf_sim_load_buffer': (c_int, [c_void_p, c_void_p, c_size_t]),
+    'sf_sim_masses': (c_void_p, [c_void_p, c_void_p]),
+    'sf_sim_memory_bytes': (c_size_t, [c_void_p]),
+    'sf_sim_n_broken': (c_size_t, [c_void_p]),
+    'sf_sim_n_nodes': (c_size_t, [c_void_p]),
+    'sf_sim_n_springs': (c_size_t, [c_void_p]),
+    'sf_sim_options_default': (c_int, [c_void_p, c_size_t]),
+    'sf_sim_positions': (c_void_p, [c_void_p, c_void_p]),
+    'sf_sim_request_stop': (None, [c_void_p]),
+    'sf_sim_run': (c_int, [c_void_p]),
+    'sf_sim_save': (c_int, [c_void_p, c_char_p]),
+    'sf_sim_set_output': (c_int, [c_void_p, c_char_p, c_uint64, c_uint64]),
+    'sf_sim_set_positions': (c_int, [c_void_p, c_void_p, c_size_t]),
+    'sf_sim_set_progress': (c_int, [c_void_p, c_uint64, sf_progress_fn, c_void_p]),
+    'sf_sim_set_velocities': (c_int, [c_void_p, c_void_p, c_size_t]),
+    'sf_sim_step': (c_int, [c_void_p, c_uint64]),
+    'sf_sim_steps': (c_uint64, [c_void_p]),
+    'sf_sim_time': (c_double, [c_void_p]),
+    'sf_sim_velocities': (c_void_p, [c_void_p, c_void_p]),
+    'sf_sim_write_vtp': (c_int, [c_void_p, c_char_p, c_void_p, c_size_t]),
+    'sf_stats_binned_mean': (c_int, [c_void_p, c_void_p, c_size_t, c_void_p, c_void_p, c_size_t, c_void_p]),
+    'sf_stats_fit_collapse': (c_int, [c_void_p, c_void_p, c_void_p, c_size_t, c_void_p, c_void_p, c_void_p]),
+    'sf_stats_fit_critical': (c_int, [c_void_p, c_void_p, c_void_p, c_size_t, c_void_p, c_void_p]),
+    'sf_stats_fit_cutoff': (c_int, [c_void_p, c_size_t, c_double, c_void_p]),
+    'sf_stats_fit_cutoff_ls': (c_int, [c_void_p, c_size_t, c_void_p, c_double, c_double, c_void_p]),
+    'sf_stats_fit_loglog': (c_int, [c_void_p, c_void_p, c_void_p, c_size_t, c_double, c_double, c_void_p]),
+    'sf_stats_fit_powerlaw': (c_int, [c_void_p, c_size_t, c_void_p, c_void_p]),
+    'sf_stats_fit_powerlaw_ls': (c_int, [c_void_p, c_size_t, c_void_p, c_double, c_double, c_void_p]),
+    'sf_stats_group_means': (c_int, [c_void_p, c_void_p, c_size_t, c_size_t, c_void_p, c_size_t, c_void_p]),
+    'sf_stats_histogram': (c_int, [c_void_p, c_size_t, c_void_p, c_void_p, c_size_t, c_void_p]),
+    'sf_stats_mass_summary': (c_int, [c_void_p, c_size_t, c_uint32, c_double, c_void_p]),
+    'sf_stats_write_csv': (c_int, [c_char_p, c_char_p, c_char_p, c_void_p, c_size_t, c_size_t]),
     'sf_strerror': (c_char_p, [c_int]),
     'sf_version_number': (c_uint, []),
     'sf_version_string': (c_char_p, []),

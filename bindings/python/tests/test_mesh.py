@@ -22,7 +22,7 @@ class TestMesh(unittest.TestCase):
     def test_view_keeps_mesh_alive_and_is_read_only(self):
         v = shellfrag.Mesh(n_points=200, seed=1).vertices
         gc.collect()
-        row = v[7].tolist() if hasattr(v[7], "tolist") else list(v[7])
+        row = v.tolist()[7]
         self.assertAlmostEqual(sum(x * x for x in row), 1.0, places=12)
         with self.assertRaises((ValueError, TypeError)):
             v[0, 0] = 2.0
