@@ -203,6 +203,10 @@ abi-check: lib
 	elif [ $$((rc & 3)) -ne 0 ]; then cat $(B)/abi-report.txt; echo "abi-check: abidiff failed ($$rc)"; exit 1; \
 	else echo "abi-check: compatible with $(ABI_BASELINE) (abidiff $$rc)"; fi
 
+# The paper's figures from library output (docs/figures/*.png), small defaults.
+figures: lib
+	sh examples/python/make_figures.sh $(B)
+
 docs:
 	@mkdir -p $(B)/docs
 	SF_DOCS_OUT=$(B)/docs doxygen docs/Doxyfile
