@@ -61,7 +61,7 @@ int sf__breakup_fit(const sf_breakup_options *o, const sf__bk_tables *t, const s
     res->fit_m_max = auto_or(o->fit_m_max, ldexp(o->m0, -4));
     res->fit_rg_min = auto_or(o->fit_rg_min, sqrt(res->fit_m_min / 6.0));
     res->fit_rg_max = auto_or(o->fit_rg_max, sqrt(res->fit_m_max / 6.0));
-    fit_power(st->hm, t->nb_m, t->m_lo, t->q, res->fit_m_min, res->fit_m_max, &res->tau,
+    fit_power(st->hm, t->nb_m, t->m_lo, t->qm, res->fit_m_min, res->fit_m_max, &res->tau,
               &res->tau_err, &res->tau_bins, &rc);
     fit_power(st->hs, t->nb_s, 1.0, t->qs, auto_or(o->fit_s_small_min, 2.0),
               auto_or(o->fit_s_small_max, 30.0), &res->beta_small_s, &res->beta_small_s_err,

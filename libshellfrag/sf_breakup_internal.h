@@ -50,7 +50,7 @@ typedef struct sf__bk_tables {
     double rg_qc[SF__BK_ND];          /* R_g bin offset per shape, see sf_breakup_walk.c */
     int32_t s_bin[SF__BK_ND];         /* S bin per shape */
     uint8_t cell_g[SF__BK_NCELL], cell_i[SF__BK_NCELL];
-    uint32_t G, q, qs, flags;
+    uint32_t G, qm, qr, qs; /* generations; bins per octave of m, R_g, S */
     double log2_m0, rg_e_lo;          /* R_g histogram starts at 2^rg_e_lo */
     double m_lo;                      /* mass histogram starts at m0 2^-(53+G) */
     uint32_t nb_m, nb_rg, nb_s, pad_;

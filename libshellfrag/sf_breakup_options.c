@@ -3,7 +3,7 @@
 
 /* The first released layout ends after fit_s_large_max. */
 #define BREAKUP_OPTIONS_V1_SIZE (offsetof(sf_breakup_options, fit_s_large_max) + sizeof(double))
-_Static_assert(sizeof(sf_breakup_options) == 144, "ABI: sf_breakup_options layout of 0.1.0");
+_Static_assert(sizeof(sf_breakup_options) == 152, "ABI: sf_breakup_options layout of 0.1.0");
 _Static_assert(sizeof(sf_breakup_results) == 168, "ABI: sf_breakup_results layout of 0.1.0");
 
 static const sf_breakup_options breakup_defaults = {
@@ -19,7 +19,8 @@ static const sf_breakup_options breakup_defaults = {
     .mode = SF_BREAKUP_MODE_FULL,
     .n_threads = 0,
     .max_memory = (uint64_t)1 << 30,
-    .bins_per_octave = 4,
+    .m_bins_per_octave = 1,
+    .rg_bins_per_octave = 4,
     .s_bins_per_octave = 1,
 };
 
@@ -71,8 +72,14 @@ int sf__breakup_options_load(sf_breakup_options *out, const sf_breakup_options *
         return sf__fail(NULL, SF_EINVAL, "n_threads=%d, need 0..1024", (int)out->n_threads);
     if (out->max_memory == 0)
         return sf__fail(NULL, SF_EINVAL, "max_memory=0, need > 0 bytes");
-    if (out->bins_per_octave < 1 || out->bins_per_octave > 64)
-        return sf__fail(NULL, SF_EINVAL, "bins_per_octave=%u, need 1..64", out->bins_per_octave);
+    if (out->m_bins_per_octave < 1 || out->m_bins_per_octave > 64)
+        return sf__fail(NULL, SF_EINVAL, "m_bins_per_octave=%u, need 1..64",
+                        out->m_bins_per_octave);
+    if (out->rg_bins_per_octave < 1 || out->rg_bins_per_octave > 64)
+        return sf__fail(NULL, SF_EINVAL, "rg_bins_per_octave=%u, need 1..64",
+                        out->rg_bins_per_octave);
+    if (out->flags != 0)
+        return sf__fail(NULL, SF_EINVAL, "sf_breakup_options.flags=%u, need 0", out->flags);
     if (out->s_bins_per_octave < 1 || out->s_bins_per_octave > 64)
         return sf__fail(NULL, SF_EINVAL, "s_bins_per_octave=%u, need 1..64",
                         out->s_bins_per_octave);

@@ -20,7 +20,8 @@ void sf__breakup_tables_init(sf__bk_tables *t, const sf_breakup_options *o)
     const uint32_t G = o->generations;
     const double r = o->aspect_ratio;
     t->G = G;
-    t->q = o->bins_per_octave;
+    t->qm = o->m_bins_per_octave;
+    t->qr = o->rg_bins_per_octave;
     t->qs = o->s_bins_per_octave;
     double thr = floor(ldexp(o->p, 32) + 0.5);
     t->break_thr = thr >= 4294967296.0 ? (uint64_t)1 << 32 : (uint64_t)thr;
@@ -30,9 +31,9 @@ void sf__breakup_tables_init(sf__bk_tables *t, const sf_breakup_options *o)
      * smallest: u = 1, generation G, a square; largest: the initial shape at m0. */
     t->rg_e_lo = floor(0.5 * t->log2_m0 - 26.5 - 0.5 * G + 0.5 - LOG2_2SQRT3) - 1.0;
     double rg_e_hi = ceil(0.5 * t->log2_m0 + 0.5 * log2(r + 1.0 / r) - LOG2_2SQRT3) + 1.0;
-    t->nb_rg = t->q * (uint32_t)(rg_e_hi - t->rg_e_lo);
+    t->nb_rg = t->qr * (uint32_t)(rg_e_hi - t->rg_e_lo);
     t->m_lo = ldexp(o->m0, -(53 + (int)G));
-    t->nb_m = t->q * (53 + G) + 1;
+    t->nb_m = t->qm * (53 + G) + 1;
     t->nb_s = t->qs * ((uint32_t)ceil(log2(r)) + G + 2);
 
     for (int dd = 0; dd < SF__BK_ND; dd++) {
@@ -47,7 +48,7 @@ void sf__breakup_tables_init(sf__bk_tables *t, const sf_breakup_options *o)
         /* log2 R_g = 0.5 log2 m_init - g/2 + 0.5 log2(rho + 1/rho) - log2(2 sqrt 3);
          * g/2 = (g >> 1) + (d odd) / 2 because g and d have the same parity. */
         double c = 0.5 * log2(rho + 1.0 / rho) - LOG2_2SQRT3 - ((d % 2) ? 0.5 : 0.0);
-        t->rg_qc[dd] = (double)t->q * c;
+        t->rg_qc[dd] = (double)t->qr * c;
         double s = (rho + 1.0) * hypot(rho, 1.0) / (sqrt(3.0) * rho);
         double ks = floor((double)t->qs * log2(s));
         if (ks < 0) ks = 0;
@@ -65,9 +66,9 @@ void sf__breakup_tables_init(sf__bk_tables *t, const sf_breakup_options *o)
 double sf__bk_edge(const sf__bk_tables *t, int which, double k)
 {
     switch (which) {
-    case SF_BREAKUP_TABLE_MASS: return t->m_lo * exp2(k / t->q);
+    case SF_BREAKUP_TABLE_MASS: return t->m_lo * exp2(k / t->qm);
     case SF_BREAKUP_TABLE_S: return exp2(k / t->qs);
-    default: return exp2(t->rg_e_lo + k / t->q);
+    default: return exp2(t->rg_e_lo + k / t->qr);
     }
 }
 

@@ -86,11 +86,11 @@ walk_tree(const sf__bk_tables *t, uint64_t key, int mode, walk_scratch *ws, uint
 /* Fold the cells of one tree (initial mass u) into st; clears the scratch. */
 static void fold_tree(const sf__bk_tables *t, uint64_t u, walk_scratch *ws, sf__bk_stats *st)
 {
-    const unsigned G = t->G, q = t->q;
+    const unsigned G = t->G, qm = t->qm, qr = t->qr;
     const double lu = log2((double)u);
-    const int64_t km0 = (int64_t)floor((double)q * lu);
-    /* q (log2 R_g - rg_e_lo) + q (g >> 1), shape part added per cell; always > 0 */
-    const double x0 = (double)q * (0.5 * (lu - 53.0 + t->log2_m0) - t->rg_e_lo);
+    const int64_t km0 = (int64_t)floor((double)qm * lu);
+    /* qr (log2 R_g - rg_e_lo) + qr (g >> 1), shape part added per cell; always > 0 */
+    const double x0 = (double)qr * (0.5 * (lu - 53.0 + t->log2_m0) - t->rg_e_lo);
     int64_t kmin = INT64_MAX, kmax = -1;
     uint64_t total = 0;
     for (uint32_t k = 0; k < ws->n_touched; k++) {
@@ -100,9 +100,9 @@ static void fold_tree(const sf__bk_tables *t, uint64_t u, walk_scratch *ws, sf__
         total += n;
         st->gen[g] += n;
         if (g > st->max_generation) st->max_generation = g;
-        st->hm[km0 + (int64_t)q * (G - g)] += n;
+        st->hm[km0 + (int64_t)qm * (G - g)] += n;
         int dd = 2 * (int)i - (int)g + SF__BK_DOFF;
-        int64_t kr = (int64_t)(x0 + t->rg_qc[dd]) - (int64_t)q * (g >> 1);
+        int64_t kr = (int64_t)(x0 + t->rg_qc[dd]) - (int64_t)qr * (g >> 1);
         if (kr < 0) kr = 0; /* never taken: the range is chosen to hold every fragment */
         if (kr >= (int64_t)t->nb_rg) kr = (int64_t)t->nb_rg - 1;
         st->hrg[kr] += n;

@@ -76,10 +76,15 @@ typedef struct sf_breakup_options {
                                 (8 bytes per fragment + 16 per initial fragment);
                                 exceeding it makes sf_breakup_run() fail with
                                 SF_ERANGE; > 0; default 2^30 */
-    uint32_t bins_per_octave;   /**< histogram bins per factor 2 of m and R_g, 1..64;
-                                     default 4 */
-    uint32_t s_bins_per_octave; /**< histogram bins per factor 2 of S, 1..64; default 1
-                                     (S takes discrete values, physics notes 9.1) */
+    uint32_t m_bins_per_octave;  /**< histogram bins per factor 2 of m, 1..64; default 1.
+                                      Bins are aligned with m0 2^-k: with uniform initial
+                                      masses F(m) is a staircase that is flat on each
+                                      octave, so finer bins bias the tau fit (by about
+                                      tau / n_octaves^2, weighted towards small m) */
+    uint32_t rg_bins_per_octave; /**< histogram bins per factor 2 of R_g, 1..64; default 4 */
+    uint32_t s_bins_per_octave;  /**< histogram bins per factor 2 of S, 1..64; default 1
+                                      (S takes discrete values, physics notes 9.1) */
+    uint32_t flags;              /**< 0 (reserved) */
     double fit_m_min;      /**< tau fit window (bin centres); 0 = m0 2^-(G-4) */
     double fit_m_max;      /**< 0 = m0 2^-4 */
     double fit_rg_min;     /**< alpha_shape fit window of R_g; 0 = sqrt(fit_m_min / 6),
