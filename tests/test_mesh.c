@@ -683,6 +683,45 @@ START_TEST(corrupted_files_rejected)
 }
 END_TEST
 
+/* Random mutations with a repaired checksum reach the content validation: every
+ * result is either SF_EFORMAT or a mesh that passes the full topology check. */
+START_TEST(fuzzed_files_never_crash)
+{
+    sf_mesh_t *m = make_mesh(40, SF_PLACEMENT_MINDIST, 0.5, 1.0, 23);
+    const char *path = tmp_path("fuzz.sfmesh");
+    SF_ASSERT_OK(sf_mesh_save(m, path));
+    size_t size;
+    unsigned char *b = read_all(path, &size);
+    unsigned char *c = malloc(size);
+    uint64_t r = 12345;
+    int iters = sf_test_under_valgrind() ? 60 : 600, loaded = 0;
+    for (int it = 0; it < iters; it++) {
+        memcpy(c, b, size);
+        int flips = 1 + it % 6;
+        for (int k = 0; k < flips; k++) {
+            r = r * 6364136223846793005ULL + 1442695040888963407ULL;
+            size_t pos = 64 + (size_t)(r >> 33) % (size - 64);
+            c[pos] = (unsigned char)(r >> 13);
+        }
+        fix_checksum(c, size);
+        sf_mesh_t *l = (sf_mesh_t *)1;
+        int rc = sf_mesh_load_buffer(&l, c, size);
+        ck_assert_msg(rc == SF_OK || rc == SF_EFORMAT, "rc=%d: %s", rc, sf_last_error());
+        if (rc == SF_OK) {
+            check_topology(l);
+            loaded++;
+            sf_mesh_free(l);
+        } else {
+            ck_assert_ptr_null(l);
+        }
+    }
+    ck_assert_int_lt(loaded, iters);
+    free(b);
+    free(c);
+    sf_mesh_free(m);
+}
+END_TEST
+
 START_TEST(vtp_written_atomically)
 {
     sf_mesh_t *m = make_mesh(300, SF_PLACEMENT_MINDIST, 0.5, 1.0, 19);
@@ -918,6 +957,7 @@ Suite *sf_mesh_suite(void)
     tcase_set_timeout(f, 60);
     tcase_add_test(f, save_load_roundtrip);
     tcase_add_test(f, corrupted_files_rejected);
+    tcase_add_test(f, fuzzed_files_never_crash);
     tcase_add_test(f, vtp_written_atomically);
     suite_add_tcase(s, f);
     TCase *e = tcase_create("errors");
