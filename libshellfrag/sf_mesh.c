@@ -79,7 +79,7 @@ static int mesh_from_valid_points(sf_mesh_t **out, const double *pts, size_t n, 
          * memory more locally, and vertex ids are final indices. */
         rc = sf__mesh_hull(m->xyz, n, m->input_order, m->tri);
     }
-    if (!rc) rc = sf__mesh_build(m, SF_EHULL, "mesh hull");
+    if (!rc) rc = sf__mesh_build(m, 1, SF_EHULL, "mesh hull");
     if (rc) {
         sf_mesh_free(m);
         return rc;

@@ -82,10 +82,7 @@ static int build_springs(sf_mesh_t *m, build_tmp *tp, int bad, const char *what)
     for (size_t t = 0; t < nt; t++) {
         const uint32_t *v = m->tri + 3 * t;
         for (int k = 0; k < 3; k++) {
-            uint32_t a = v[k], b = v[(k + 1) % 3];
-            if (a >= n || a == b)
-                return sf__fail(NULL, bad, "%s: triangle %zu = (%u, %u, %u), need distinct "
-                                "vertex indices < %zu", what, t, v[0], v[1], v[2], n);
+            uint32_t a = v[k], b = v[(k + 1) % 3]; /* indices checked by build_triangles */
             if (a < b) lo[a + 1]++;
         }
     }
@@ -163,12 +160,18 @@ static void build_csr(sf_mesh_t *m, build_tmp *tp)
 }
 
 /* Flat areas and unit outward normals; the circumcentre of a triangle on the sphere is
- * R times the unit normal of its plane when the centre lies inside (checked here). */
-static int build_triangles(sf_mesh_t *m, build_tmp *tp, int bad, const char *what)
+ * R times the unit normal of its plane when the centre lies inside. With orient set
+ * (triangles from the hull, centre known to be inside) inward triangles are flipped;
+ * otherwise they are an error. */
+static int build_triangles(sf_mesh_t *m, build_tmp *tp, int orient, int bad, const char *what)
 {
     const double *x = m->xyz;
     for (size_t t = 0; t < m->nt; t++) {
-        const uint32_t *v = m->tri + 3 * t;
+        uint32_t *v = m->tri + 3 * t;
+        for (int k = 0; k < 3; k++)
+            if (v[k] >= m->n || v[k] == v[(k + 1) % 3])
+                return sf__fail(NULL, bad, "%s: triangle %zu = (%u, %u, %u), need distinct "
+                                "vertex indices < %zu", what, t, v[0], v[1], v[2], m->n);
         const double *a = x + 3 * (size_t)v[0], *b = x + 3 * (size_t)v[1],
                      *c = x + 3 * (size_t)v[2];
         double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
@@ -177,6 +180,15 @@ static int build_triangles(sf_mesh_t *m, build_tmp *tp, int bad, const char *wha
                         u[0] * w[1] - u[1] * w[0]};
         double len = sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2]);
         double side = cr[0] * a[0] + cr[1] * a[1] + cr[2] * a[2];
+        if (orient && side < 0) {
+            uint32_t s1 = v[1];
+            v[1] = v[2];
+            v[2] = s1;
+            cr[0] = -cr[0];
+            cr[1] = -cr[1];
+            cr[2] = -cr[2];
+            side = -side;
+        }
         if (!(len > 0) || !(side > 0))
             return sf__fail(NULL, bad, "%s: triangle %zu = (%u, %u, %u) is degenerate or not "
                             "wound outward (plane offset %g), need outward triangles around "
@@ -285,7 +297,7 @@ static void build_quality(sf_mesh_t *m)
     q->area_cv = sqrt(v / (double)m->n) / q->area_mean;
 }
 
-int sf__mesh_build(sf_mesh_t *m, int bad, const char *what)
+int sf__mesh_build(sf_mesh_t *m, int orient, int bad, const char *what)
 {
     build_tmp tp = {
         .lo_off = malloc(sizeof(uint32_t) * (m->n + 1)),
@@ -297,8 +309,8 @@ int sf__mesh_build(sf_mesh_t *m, int bad, const char *what)
         tmp_free(&tp);
         return sf__fail(NULL, SF_ENOMEM, "mesh: no memory for temporary arrays (n=%zu)", m->n);
     }
-    int rc = build_springs(m, &tp, bad, what);
-    if (!rc) rc = build_triangles(m, &tp, bad, what);
+    int rc = build_triangles(m, &tp, orient, bad, what);
+    if (!rc) rc = build_springs(m, &tp, bad, what);
     if (!rc) {
         build_csr(m, &tp);
         build_springs_geometry(m, &tp);

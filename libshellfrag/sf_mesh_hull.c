@@ -71,29 +71,26 @@ int sf__mesh_hull(const double *xyz, size_t n, const uint32_t *names, uint32_t *
                     vertexT *vertex, **vertexp;
                     uint32_t id[3];
                     int k = 0;
+                    int bad_id = 0;
                     FOREACHvertex_(facet->vertices) {
-                        if (k < 3) id[k] = (uint32_t)qh_pointid(qh, vertex->point);
+                        /* vertices are input points: their index is the offset in xyz */
+                        ptrdiff_t d = (const double *)vertex->point - xyz;
+                        if (d < 0 || d >= (ptrdiff_t)(3 * n)) bad_id = 1;
+                        if (k < 3) id[k] = (uint32_t)(d / 3);
                         k++;
                     }
-                    if (k != 3) {
+                    if (k != 3 || bad_id) {
                         rc = SF_EHULL;
                         break;
                     }
+                    /* offset < 0: the centre is inside this facet's half-space. The
+                     * winding is fixed later from the coordinates, which spares a
+                     * cache miss on facet->normal per facet here. */
                     if (!(facet->offset < 0)) centre_outside = 1;
-                    /* outward winding: the right-hand normal must agree with Qhull's
-                     * outward facet normal */
-                    const double *a = xyz + 3 * (size_t)id[0], *b = xyz + 3 * (size_t)id[1],
-                                 *c = xyz + 3 * (size_t)id[2];
-                    double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-                    double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-                    double cr[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
-                                    u[0] * v[1] - u[1] * v[0]};
-                    double s = cr[0] * facet->normal[0] + cr[1] * facet->normal[1] +
-                               cr[2] * facet->normal[2];
                     uint32_t *o = tri + 3 * t;
                     o[0] = id[0];
-                    o[1] = s >= 0 ? id[1] : id[2];
-                    o[2] = s >= 0 ? id[2] : id[1];
+                    o[1] = id[1];
+                    o[2] = id[2];
                     t++;
                 }
             }

@@ -55,16 +55,17 @@ int sf__mesh_points_validate(const double *xyz, size_t n, double radius, double 
 int sf__mesh_hilbert_order(const double *xyz, size_t n, double radius, uint32_t *perm,
                            int *dup_out, uint32_t *dup_a, uint32_t *dup_b);
 
-/* Convex hull (sf_mesh_hull.c): triangles [2n-4][3] of xyz (indices into xyz), oriented
- * outward. SF_EHULL with Qhull's message, SF_EINVAL when the points do not form a
+/* Convex hull (sf_mesh_hull.c): triangles [2n-4][3] of xyz (indices into xyz), in
+ * Qhull's vertex order (sf__mesh_build orients them). SF_EHULL with Qhull's message, SF_EINVAL when the points do not form a
  * closed shell around the centre (a point not a vertex, centre outside). Messages name
  * point k as input point names[k]. */
 int sf__mesh_hull(const double *xyz, size_t n, const uint32_t *names, uint32_t *tri);
 
 /* Derived arrays (sf_mesh_build.c) from m->xyz, m->tri: springs, lengths, spring
- * triangles, CSR, areas, quality. Fails with bad_code (and a message naming `what`) if
- * the triangles are not a closed, consistently outward-oriented surface around the
- * centre; SF_ENOMEM for the temporary buffers. */
-int sf__mesh_build(sf_mesh_t *m, int bad_code, const char *what);
+ * triangles, CSR, areas, quality. With orient set, triangles wound inward are flipped
+ * (hull output, centre known to be inside); otherwise they are an error. Fails with
+ * bad_code (and a message naming `what`) if the triangles are not a closed, consistently
+ * outward-oriented surface around the centre; SF_ENOMEM for the temporary buffers. */
+int sf__mesh_build(sf_mesh_t *m, int orient, int bad_code, const char *what);
 
 #endif

@@ -265,7 +265,7 @@ int sf_mesh_load_buffer(sf_mesh_t **out, const void *data, size_t size)
                               ">= n=%zu, need a permutation", i, k, n);
         }
     }
-    if (!rc) rc = sf__mesh_build(m, SF_EFORMAT, "mesh file");
+    if (!rc) rc = sf__mesh_build(m, 0, SF_EFORMAT, "mesh file");
     if (rc) {
         sf_mesh_free(m);
         return rc;
