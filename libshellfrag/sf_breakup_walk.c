@@ -28,7 +28,7 @@ enum { LEAF_COUNT, LEAF_CELLS, LEAF_RECORD };
 /* Per-thread scratch for folding one tree into the statistics. */
 typedef struct walk_scratch {
     uint64_t cnt[SF__BK_NCELL];
-    uint16_t touched[SF__BK_NCELL];
+    uint16_t touched[SF__BK_NCELL + 1]; /* + 1: a leaf writes one slot past the list */
     uint32_t n_touched, pad_;
     uint64_t *wsum; /* [nb_rg], mass units 2^(G-g) per R_g bin of the current tree */
 } walk_scratch;
@@ -53,11 +53,16 @@ walk_tree(const sf__bk_tables *t, uint64_t key, int mode, walk_scratch *ws, uint
     const uint64_t bthr = t->break_thr;
     const uint64_t *sthr = t->side_thr + SF__BK_DOFF;
     uint8_t istk[SF__BK_GMAX + 2];
-    uint64_t id = 1, n = 0;
+    uint64_t rstk[SF__BK_GMAX + 2]; /* hash of the right child waiting at each depth */
+    uint64_t id = 1, n = 0, r = sf__mix64(key + PHI);
     unsigned g = 0, i = 0;
     istk[0] = 0;
     for (;;) {
-        uint64_t r = sf__mix64(key + id * PHI);
+        /* Both children's hashes are computed before the (unpredictable) break decision
+         * is known, so after a mispredicted decision the next node's random value is
+         * already there: a leaf resumes at a right sibling whose hash waits in rstk. */
+        const uint64_t idp = key + 2 * id * PHI;
+        const uint64_t r_left = sf__mix64(idp), r_right = sf__mix64(idp + PHI);
         if (g < G && (r & 0xffffffffu) < bthr) {
             int d = 2 * (int)i - (int)g;
             unsigned side = (r >> 32) < sthr[d];
@@ -65,11 +70,17 @@ walk_tree(const sf__bk_tables *t, uint64_t key, int mode, walk_scratch *ws, uint
             g++;
             i += side;
             istk[g] = (uint8_t)i;
+            rstk[g] = r_right;
+            r = r_left;
             continue;
         }
         if (mode == LEAF_CELLS) {
+            /* branch-free: the touched list grows only when the cell was empty */
             unsigned c = ((g * (g + 1)) >> 1) + i;
-            if (ws->cnt[c]++ == 0) ws->touched[ws->n_touched++] = (uint16_t)c;
+            uint64_t old = ws->cnt[c];
+            ws->cnt[c] = old + 1;
+            ws->touched[ws->n_touched] = (uint16_t)c;
+            ws->n_touched += old == 0;
         } else if (mode == LEAF_RECORD) {
             rec[n] = f << 12 | (uint64_t)g << 6 | i;
         }
@@ -79,6 +90,7 @@ walk_tree(const sf__bk_tables *t, uint64_t key, int mode, walk_scratch *ws, uint
         id = (id >> tz) | 1;
         g -= tz;
         i = istk[g];
+        r = rstk[g];
     }
     return n;
 }
