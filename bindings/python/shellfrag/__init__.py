@@ -10,5 +10,11 @@ from ._errors import (Canceled, FileError, FormatError, HullError, InternalError
                       StateError, UnstableTimeStep, VersionMismatch)
 from ._lib import lib as _cdll, path as library_path
 from .mesh import Mesh, mesh_options
+from .simulation import Progress, Simulation, sim_options
+from .fragments import Fragments, frags_options
+from .breakup import Breakup, breakup_options, rectangle
+from .image import Image, Scan, image_options
+from .ensemble import Ensemble
+from . import stats
 
 __version__ = _cdll.sf_version_string().decode()

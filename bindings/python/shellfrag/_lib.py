@@ -2,7 +2,8 @@
 
 Search order: $SHELLFRAG_LIBRARY; libshellfrag.so.<soversion> beside this package; the
 build tree (build/lib of the repository this package sits in); the system library
-(ctypes.util.find_library). The import fails unless the library's version has our ABI.
+(<prefix>/lib beside an installed <prefix>/lib/python3/dist-packages/shellfrag, the loader's
+search by soname, ctypes.util.find_library). The import fails unless the library's version has our ABI.
 """
 import ctypes
 import ctypes.util
@@ -23,6 +24,11 @@ def _candidates():
     yield os.path.join(here, "libshellfrag.so." + SOVERSION)
     repo = os.path.abspath(os.path.join(here, "..", "..", ".."))
     yield os.path.join(repo, "build", "lib", "libshellfrag.so." + SOVERSION)
+    # installed: the package sits in <prefix>/lib/python3/dist-packages, the library in
+    # <prefix>/lib; then the dynamic loader's own search by soname, then find_library
+    prefix_lib = os.path.abspath(os.path.join(here, "..", "..", ".."))
+    yield os.path.join(prefix_lib, "libshellfrag.so." + SOVERSION)
+    yield "libshellfrag.so." + SOVERSION
     found = ctypes.util.find_library("shellfrag")
     if found:
         yield found
