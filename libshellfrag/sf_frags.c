@@ -188,27 +188,34 @@ int sf__frags_build(sf_frags_t **out, size_t n, const double *masses, const doub
         }
         uf_union(parent, edges[2 * e], edges[2 * e + 1]);
     }
-    /* Provisional labels in order of the smallest node (roots are smallest members). */
+    /* Provisional labels in order of the smallest node (roots are smallest members).
+     * Roots come first in their set, so one pass labels every node; the number of
+     * fragments is at most n, and the keys (mass, first node) of the final ordering are
+     * accumulated in the same pass instead of a second sweep over the nodes. */
     size_t k = 0;
     for (size_t i = 0; i < n; i++) {
-        uint32_t r = uf_find(parent, (uint32_t)i);
-        if (r == i) fr->node_frag[i] = (uint32_t)k++;
-        else fr->node_frag[i] = fr->node_frag[r];
+        uint32_t r = uf_find(parent, (uint32_t)i); /* path halving: store the root */
+        parent[i] = r;
+        if (r == i) k++;
+    }
+    keys = malloc((k ? k : 1) * sizeof *keys);
+    if (!keys) goto nomem;
+    k = 0;
+    for (size_t i = 0; i < n; i++) {
+        uint32_t r = parent[i]; /* after the pass above, parent[i] is the root */
+        uint32_t f;
+        if (r == i) {
+            f = (uint32_t)k++;
+            keys[f] = (frag_key){0.0, (uint32_t)i, f};
+        } else f = fr->node_frag[r];
+        fr->node_frag[i] = f;
+        keys[f].mass += masses[i];
     }
     fr->n_frags = k;
     /* Final order: keys sorted, then a permutation of the provisional labels. */
-    keys = malloc(k * sizeof *keys);
-    if (!keys) goto nomem;
-    for (size_t f = 0; f < k; f++) keys[f] = (frag_key){0.0, UINT32_MAX, (uint32_t)f};
-    for (size_t i = 0; i < n; i++) {
-        frag_key *kf = &keys[fr->node_frag[i]];
-        kf->mass += masses[i];
-        if (kf->first == UINT32_MAX) kf->first = (uint32_t)i;
-    }
     qsort(keys, k, sizeof *keys, cmp_key);
     uint32_t *rank = parent; /* reuse: parent is no longer needed */
     for (size_t f = 0; f < k; f++) rank[keys[f].tmp] = (uint32_t)f;
-    for (size_t i = 0; i < n; i++) fr->node_frag[i] = rank[fr->node_frag[i]];
 
     if (alloc_frags(fr, k)) goto nomem;
     scratch = malloc(6 * k * sizeof *scratch);
@@ -218,9 +225,17 @@ int sf__frags_build(sf_frags_t **out, size_t n, const double *masses, const doub
         fr->first_node[f] = keys[f].first;
         fr->mass[f] = keys[f].mass;
     }
-    for (size_t i = 0; i < n; i++) fr->n_members[fr->node_frag[i]]++;
+    for (size_t i = 0; i < n; i++) {
+        uint32_t f = rank[fr->node_frag[i]];
+        fr->node_frag[i] = f;
+        fr->n_members[f]++;
+    }
     geometry(fr, pos0, masses, fr->com0, fr->rg0, fr->gyr0, scratch);
-    geometry(fr, pos, masses, fr->com, fr->rg, fr->gyr, scratch);
+    if (pos == pos0) { /* no current positions given: the same geometry, not recomputed */
+        memcpy(fr->com, fr->com0, 3 * k * sizeof *fr->com);
+        memcpy(fr->rg, fr->rg0, k * sizeof *fr->rg);
+        memcpy(fr->gyr, fr->gyr0, 3 * k * sizeof *fr->gyr);
+    } else geometry(fr, pos, masses, fr->com, fr->rg, fr->gyr, scratch);
     if (vel) {
         for (size_t i = 0; i < n; i++) {
             uint32_t f = fr->node_frag[i];
