@@ -26,9 +26,10 @@ awk -v np="$(field "$T/np" fragments_per_s)" -v npm="$(field "$T/np" peak_rss_mb
     -v fun="$(field "$T/full" fragments)" -v fub="$(field "$T/full" handle_bytes_per_fragment)" \
     -v s1s="$(field "$T/s1small" fragments_per_s)" -v s1sm="$(field "$T/s1small" peak_rss_mb)" \
     -v s1="$(field "$T/s1" fragments_per_s)" -v s2="$(field "$T/s2" fragments_per_s)" \
+    -v s1c="$(field "$T/s1" fragments_per_cpu_s)" -v load="$(cut -d' ' -f1 /proc/loadavg)" \
     -v bign="$(field "$T/s2big" fragments)" -v bigm="$(field "$T/s2big" peak_rss_mb)" \
     -v bigr="$(field "$T/s2big" fragments_per_s)" 'BEGIN {
-  printf "breakup (M0=3000, r=20, p=2^-0.65, G=30)\n"
+  printf "breakup (M0=3000, r=20, p=2^-0.65, G=30); load average %s on this shared machine\n", load
   printf "  %-34s %12s %10s %8s\n", "", "fragments/s", "peak MB", "vs NumPy"
   printf "  %-34s %12.3g %10.1f %8s\n", "NumPy peer", np, npm, "1.00x"
   printf "  %-34s %12.3g %10.1f %7.2fx\n", "libshellfrag full, 1 thread", fu, fum, fu / np
@@ -37,7 +38,8 @@ awk -v np="$(field "$T/np" fragments_per_s)" -v npm="$(field "$T/np" peak_rss_mb
   printf "  %-34s %12.3g %10s %7.2fx\n", "stream, 2 threads, 10x M0", s2, "", s2 / np
   printf "  full mode: %.2f bytes/fragment in the handle, %.2f bytes/fragment peak RSS (target <= 24): %s\n", \
     fub, fum * 1048576 / fun, (fum * 1048576 / fun <= 24) ? "met" : "NOT met"
-  printf "  stream 1 thread: %.3g fragments/s (target >= 1e8): %s\n", s1, (s1 >= 1e8) ? "met" : "NOT met"
+  printf "  stream 1 thread: %.3g fragments/s wall, %.3g per CPU second (target >= 1e8): %s\n", \
+    s1, s1c, (s1 >= 1e8) ? "met" : "NOT met"
   printf "  stream 2 threads: %.2fx of 1 thread (target >= 1.8x): %s\n", s2 / s1, (s2 / s1 >= 1.8) ? "met" : "NOT met"
   printf "  stream %.3g fragments: peak RSS %.1f MB (target < 100 MB): %s; %.3g fragments/s\n", \
     bign, bigm, (bign >= 1e9 && bigm < 100) ? "met" : "NOT met", bigr

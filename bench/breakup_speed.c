@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/resource.h>
+#include <time.h>
 
 #include "shellfrag.h"
 
@@ -24,19 +25,24 @@ int main(int argc, char **argv)
     if (argc > 6) o.aspect_ratio = atof(argv[6]);
     int reps = argc > 7 ? atoi(argv[7]) : 3;
     o.max_memory = (uint64_t)4 << 30;
-    double best = 1e300, tau = 0;
+    double best = 1e300, best_cpu = 1e300, tau = 0;
     unsigned long long n = 0;
     size_t bytes = 0;
     for (int k = 0; k < reps; k++) {
         sf_breakup_t *bk = NULL;
         sf_breakup_results r;
         r.struct_size = sizeof r;
+        struct timespec c0, c1;
+        clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
         if ((rc = sf_breakup_create(&bk, &o)) || (rc = sf_breakup_run(bk)) ||
             (rc = sf_breakup_get_results(bk, &r))) {
             fprintf(stderr, "breakup_speed: %s: %s\n", sf_strerror(rc), sf_last_error());
             sf_breakup_free(bk);
             return 1;
         }
+        clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
+        double cpu = (double)(c1.tv_sec - c0.tv_sec) + 1e-9 * (double)(c1.tv_nsec - c0.tv_nsec);
+        if (cpu < best_cpu) best_cpu = cpu;
         if (r.wall_seconds < best) best = r.wall_seconds;
         n = (unsigned long long)r.n_fragments;
         tau = r.tau;
@@ -46,9 +52,9 @@ int main(int argc, char **argv)
     struct rusage ru;
     getrusage(RUSAGE_SELF, &ru);
     printf("{\"impl\":\"libshellfrag\",\"mode\":\"%s\",\"threads\":%d,\"fragments\":%llu,"
-           "\"wall_s\":%.4f,\"fragments_per_s\":%.4g,\"tau\":%.5f,\"handle_bytes\":%zu,"
+           "\"wall_s\":%.4f,\"fragments_per_s\":%.4g,\"cpu_s\":%.4f,\"fragments_per_cpu_s\":%.4g,\"tau\":%.5f,\"handle_bytes\":%zu,"
            "\"handle_bytes_per_fragment\":%.3f,\"peak_rss_mb\":%.1f}\n",
-           argv[1], o.n_threads, n, best, (double)n / best, tau, bytes, (double)bytes / (double)n,
+           argv[1], o.n_threads, n, best, (double)n / best, best_cpu, (double)n / best_cpu, tau, bytes, (double)bytes / (double)n,
            (double)ru.ru_maxrss / 1024.0);
     return 0;
 }
