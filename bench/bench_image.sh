@@ -15,6 +15,8 @@ THR=128
 ours=$("$DIR/image_scan" "$IMG" "$THR")
 otsu=$("$DIR/image_scan" "$IMG" otsu)
 peer=$("$PY" bench/image_scipy.py "$IMG" "$THR")
+echo "contour-length and R_g accuracy on digital discs (documented in sf_image.h):"
+"$DIR/image_perimeter"
 echo "ours (threshold $THR): $ours"
 echo "ours (Otsu, two passes): $otsu"
 echo "scipy: $peer"

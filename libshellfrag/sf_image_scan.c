@@ -192,7 +192,7 @@ static int build_table(sf_image_scan_t *sc, sf__labeller *L, const sf_image_opti
 {
     size_t nrec;
     sf__frag_rec *rec = sf__labeller_records(L, &nrec);
-    qsort(rec, nrec, sizeof *rec, cmp_first);
+    if (nrec) qsort(rec, nrec, sizeof *rec, cmp_first); /* rec is NULL when there is none */
     size_t kept = 0;
     for (size_t i = 0; i < nrec; i++) kept += rec[i].n >= o->min_size;
     sc->frag = calloc(kept ? kept : 1, sizeof *sc->frag);

@@ -21,9 +21,12 @@
  *   diagonal (sqrt(2)/2 px) pieces and the corners between them are weighted with
  *   Vossepoel and Smeulders' coefficients, L = 0.980 n_straight + 0.703 n_diagonal -
  *   0.091 n_corner. On long straight lines its error is between -2.0% (axis-aligned) and
- *   +1.0%; averaged over directions it is unbiased (< 0.01%). On a digital disc of radius
- *   50 px it is within 1% (tested: within 2%); on an a x b axis-aligned rectangle it
- *   gives 0.980 * 2(a + b) - 1.35 px.
+ *   +1.0%; averaged over directions it is unbiased (< 0.01%). On digital discs
+ *   (bench/image_perimeter.c, 20 random sub-pixel centres each) the largest error is
+ *   1.0% at radius 5 px, 0.7% at 10 px, 0.15% at 50 px and 0.03% at 200 px (tested:
+ *   within 2% at 50 px); the raw edge count is 27% (4/pi - 1) too long at every radius.
+ *   On an a x b axis-aligned rectangle it gives 0.980 (2(a + b) - 4) + 4 * 0.703 -
+ *   8 * 0.091 = 0.980 * 2(a + b) - 1.836 px.
  * - radius of gyration R_g^2 = (1/m) sum |r - r_cm|^2 over pixel centres plus 1/6 (the
  *   second moment of a unit pixel), exact for axis-aligned rectangles: (a^2 + b^2)/12;
  * - S = R_g A / m (dimensionless, corner-count A), centroid, bounding box, and whether the
