@@ -116,6 +116,8 @@ SF_API SF_NODISCARD int sf_breakup_create(sf_breakup_t **out, const sf_breakup_o
 SF_API void sf_breakup_free(sf_breakup_t *bk);
 
 /** Run the model from scratch (a second call repeats it and gives the same results).
+ *  Full mode first counts the fragments of every tree (a quick pass), checks max_memory,
+ *  then stores the records, so an SF_ERANGE comes before any large allocation.
  *  On failure the results of the previous run, if any, are kept unchanged.
  *  @return SF_OK, SF_EINVAL (NULL), SF_ERANGE (full mode: the fragments would need more
  *          than max_memory bytes) or SF_ENOMEM.
@@ -178,7 +180,11 @@ enum sf_breakup_table {
 #define SF_BREAKUP_TABLE_COLS 5
 
 /** Copy a table, row-major [n][SF_BREAKUP_TABLE_COLS] doubles, rows from the first to the
- *  last non-empty bin. Counts are exact (integers below 2^53).
+ *  last non-empty bin. Counts are exact (integers below 2^53). Bins are found by exact
+ *  exponent arithmetic (m = m0 u 2^-53 2^-g is binned from floor(q log2 u) shifted by
+ *  q g; R_g and S from per-shape tables), so both modes and every thread count bin
+ *  alike; re-binning a copied value with log() may differ at an edge by rounding.
+ *  Mean masses come from exact integer mass sums.
  *  @param[in]  which  enum sf_breakup_table
  *  @param[out] buf    caller buffer of @p cap rows (may be NULL when cap is 0)
  *  @param[out] n_out  number of rows needed (always written)
