@@ -60,8 +60,10 @@ void sf_mesh_free(sf_mesh_t *mesh)
     free(mesh);
 }
 
-/* Shared tail of both constructors: pts are valid points (not retained). */
-static int mesh_from_valid_points(sf_mesh_t **out, const double *pts, size_t n, double radius)
+/* Shared tail of both constructors: pts are valid points (not retained). *centre_out
+ * is set when the points do not surround the centre (generated points then redraw). */
+static int mesh_from_valid_points(sf_mesh_t **out, const double *pts, size_t n, double radius,
+                                  int *centre_out)
 {
     sf_mesh_t *m = NULL;
     int rc = sf__mesh_alloc(&m, n, radius);
@@ -77,7 +79,7 @@ static int mesh_from_valid_points(sf_mesh_t **out, const double *pts, size_t n, 
             memcpy(m->xyz + 3 * k, pts + 3 * (size_t)m->input_order[k], 3 * sizeof(double));
         /* Qhull sees the points already in Hilbert order: its facet lists then walk
          * memory more locally, and vertex ids are final indices. */
-        rc = sf__mesh_hull(m->xyz, n, m->input_order, m->tri);
+        rc = sf__mesh_hull(m->xyz, n, m->input_order, m->tri, centre_out);
     }
     if (!rc) rc = sf__mesh_build(m, 1, SF_EHULL, "mesh hull");
     if (rc) {
@@ -101,8 +103,18 @@ int sf_mesh_create(sf_mesh_t **out, const sf_mesh_options *opts)
     double *pts = malloc(sizeof *pts * 3 * (size_t)o.n_points);
     if (!pts)
         return sf__fail(NULL, SF_ENOMEM, "mesh: no memory for %u points", o.n_points);
-    rc = sf__mesh_points_generate(pts, &o);
-    if (!rc) rc = mesh_from_valid_points(out, pts, o.n_points, o.radius);
+    /* A few points may all fall in one hemisphere (likely for n < 10: 7 in 8 draws of
+     * 4 points): that is no closed shell, so draw again from a seed derived from the
+     * caller's, deterministically. For n >= 40 a redraw has probability < 1e-9. */
+    const int max_draws = 1000;
+    const uint64_t seed = o.seed;
+    for (int draw = 0; draw < max_draws; draw++) {
+        o.seed = draw == 0 ? seed : sf__mix64(seed ^ sf__mix64((uint64_t)draw));
+        int centre_outside = 0;
+        rc = sf__mesh_points_generate(pts, &o);
+        if (!rc) rc = mesh_from_valid_points(out, pts, o.n_points, o.radius, &centre_outside);
+        if (!centre_outside) break;
+    }
     free(pts);
     return rc;
 }
@@ -121,7 +133,7 @@ int sf_mesh_create_from_points(sf_mesh_t **out, const double *xyz, size_t n,
     if (rc) return rc;
     rc = sf__mesh_points_validate(xyz, n, o.radius, o.point_tolerance);
     if (rc) return rc;
-    return mesh_from_valid_points(out, xyz, n, o.radius);
+    return mesh_from_valid_points(out, xyz, n, o.radius, NULL);
 }
 
 /* ---- accessors: NULL handle gives 0 / NULL (documented as "valid mesh" only) ---- */

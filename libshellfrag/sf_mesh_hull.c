@@ -21,7 +21,8 @@ static void first_line(const char *msg, char *line, size_t cap)
     line[k] = '\0';
 }
 
-int sf__mesh_hull(const double *xyz, size_t n, const uint32_t *names, uint32_t *tri)
+int sf__mesh_hull(const double *xyz, size_t n, const uint32_t *names, uint32_t *tri,
+                 int *centre_out)
 {
     const size_t nt = 2 * n - 4;
     char *msg = NULL;
@@ -122,6 +123,7 @@ int sf__mesh_hull(const double *xyz, size_t n, const uint32_t *names, uint32_t *
                  "another point?): need every point on the hull",
                  missing >= 0 ? (long)names[missing] : -1L);
     } else if (centre_outside) {
+        if (centre_out) *centre_out = 1;
         out = sf__fail(NULL, SF_EINVAL,
                        "the sphere centre is not strictly inside the hull of the points (all "
                        "in one hemisphere?): need points all around the sphere");

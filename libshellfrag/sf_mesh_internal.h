@@ -58,8 +58,10 @@ int sf__mesh_hilbert_order(const double *xyz, size_t n, double radius, uint32_t 
 /* Convex hull (sf_mesh_hull.c): triangles [2n-4][3] of xyz (indices into xyz), in
  * Qhull's vertex order (sf__mesh_build orients them). SF_EHULL with Qhull's message, SF_EINVAL when the points do not form a
  * closed shell around the centre (a point not a vertex, centre outside). Messages name
- * point k as input point names[k]. */
-int sf__mesh_hull(const double *xyz, size_t n, const uint32_t *names, uint32_t *tri);
+ * point k as input point names[k]. *centre_out (may be NULL) is set to 1 when the
+ * failure is a centre outside the hull. */
+int sf__mesh_hull(const double *xyz, size_t n, const uint32_t *names, uint32_t *tri,
+                 int *centre_out);
 
 /* Derived arrays (sf_mesh_build.c) from m->xyz, m->tri: springs, lengths, spring
  * triangles, CSR, areas, quality. With orient set, triangles wound inward are flipped

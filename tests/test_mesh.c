@@ -208,6 +208,24 @@ START_TEST(voronoi_areas_sum_to_sphere)
 }
 END_TEST
 
+/* Few generated points often all lie in one hemisphere (7 in 8 draws of 4 points); the
+ * constructor redraws them, so every small mesh is a closed shell around the centre. */
+START_TEST(small_generated_meshes_enclose_centre)
+{
+    for (uint32_t n = 4; n <= 12; n++) {
+        for (uint64_t seed = 1; seed <= 6; seed++) {
+            sf_mesh_t *m = make_mesh(n, _i == 0 ? SF_PLACEMENT_UNIFORM : SF_PLACEMENT_MINDIST,
+                                     0.5, 1.0, seed);
+            check_topology(m);
+            sf_mesh_quality q = {.struct_size = sizeof q};
+            SF_ASSERT_OK(sf_mesh_get_quality(m, &q));
+            ck_assert_double_eq_tol(q.area_sum, 4 * M_PI, 1e-12);
+            sf_mesh_free(m);
+        }
+    }
+}
+END_TEST
+
 /* Spherical excess of (a, b, c) on the unit sphere, signed, straight from l'Huilier's
  * relative (Van Oosterom and Strackee), for an independent cell-area check. */
 static double excess(const double *a, const double *b, const double *c)
@@ -942,6 +960,7 @@ Suite *sf_mesh_suite(void)
     tcase_add_loop_test(c, topology_uniform_and_mindist, 0, 2);
     tcase_add_test(c, delaunay_empty_circumcircle);
     tcase_add_loop_test(c, voronoi_areas_sum_to_sphere, 0, 2);
+    tcase_add_loop_test(c, small_generated_meshes_enclose_centre, 0, 2);
     tcase_add_test(c, voronoi_areas_match_direct_fans);
     tcase_add_test(c, huge_cells);
     tcase_add_test(c, tetrahedron_analytic);

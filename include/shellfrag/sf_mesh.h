@@ -58,7 +58,9 @@ SF_API SF_NODISCARD int sf_mesh_options_default(sf_mesh_options *opts, size_t st
 /** Fill options with defaults: SF_MESH_OPTIONS_DEFAULT(&opts). */
 #define SF_MESH_OPTIONS_DEFAULT(p) sf_mesh_options_default((p), sizeof *(p))
 
-/** Generate seeded random points on the sphere and build the mesh.
+/** Generate seeded random points on the sphere and build the mesh. Points that do not
+ *  surround the centre (all in one hemisphere: likely only for n_points < 10) are no
+ *  closed shell; they are redrawn from seeds derived deterministically from opts->seed.
  *  @param[out] out  new handle on success, NULL on failure; free with sf_mesh_free()
  *  @param[in]  opts options (NULL = defaults); not retained after return
  *  @return SF_OK, SF_EINVAL, SF_EVERSION, SF_ENOMEM or SF_EHULL; details in
