@@ -683,6 +683,49 @@ START_TEST(pnm_bad_input)
 }
 END_TEST
 
+/* Small PNGs written with Python's zlib (IHDR/PLTE/IDAT/IEND), one per colour type. */
+static const uint8_t PNG_RGB[] = {137,80,78,71,13,10,26,10,0,0,0,13,73,72,68,82,0,0,0,3,0,0,0,1,8,2,0,0,0,148,130,131,227,0,0,0,14,73,68,65,84,120,156,99,248,207,192,192,0,198,0,14,251,2,254,9,28,22,52,0,0,0,0,73,69,78,68,174,66,96,130};
+static const uint8_t PNG_GREY_ALPHA[] = {137,80,78,71,13,10,26,10,0,0,0,13,73,72,68,82,0,0,0,3,0,0,0,1,8,4,0,0,0,177,233,220,63,0,0,0,15,73,68,65,84,120,156,99,96,96,96,248,159,210,0,0,4,76,1,228,141,27,8,144,0,0,0,0,73,69,78,68,174,66,96,130};
+static const uint8_t PNG_PALETTE[] = {137,80,78,71,13,10,26,10,0,0,0,13,73,72,68,82,0,0,0,2,0,0,0,1,8,3,0,0,0,195,252,143,184,0,0,0,6,80,76,84,69,10,10,10,250,250,250,42,153,134,95,0,0,0,11,73,68,65,84,120,156,99,96,96,4,0,0,4,0,2,191,122,63,74,0,0,0,0,73,69,78,68,174,66,96,130};
+static const uint8_t PNG_GREY16[] = {137,80,78,71,13,10,26,10,0,0,0,13,73,72,68,82,0,0,0,1,0,0,0,2,16,0,0,0,0,236,122,53,184,0,0,0,14,73,68,65,84,120,156,99,16,50,97,248,119,7,0,4,8,2,33,233,135,76,132,0,0,0,0,73,69,78,68,174,66,96,130};
+static const uint8_t PNG_GREY1[] = {137,80,78,71,13,10,26,10,0,0,0,13,73,72,68,82,0,0,0,8,0,0,0,1,1,0,0,0,0,203,123,210,238,0,0,0,10,73,68,65,84,120,156,99,216,0,0,0,178,0,177,85,10,232,42,0,0,0,0,73,69,78,68,174,66,96,130};
+static const uint8_t PNG_RGBA16[] = {137,80,78,71,13,10,26,10,0,0,0,13,73,72,68,82,0,0,0,1,0,0,0,1,16,6,0,0,0,79,133,24,202,0,0,0,11,73,68,65,84,120,156,99,96,128,2,0,0,9,0,1,251,82,184,169,0,0,0,0,73,69,78,68,174,66,96,130};
+
+static void png_pixels(const uint8_t *data, size_t n, uint32_t w, uint32_t h, uint32_t maxval,
+                       const double *want, double tol)
+{
+    sf_image_t *img = NULL;
+    SF_ASSERT_OK(sf_image_load_buffer(&img, data, n));
+    uint32_t iw, ih, im;
+    SF_ASSERT_OK(sf_image_get_size(img, &iw, &ih, &im));
+    ck_assert_uint_eq(iw, w);
+    ck_assert_uint_eq(ih, h);
+    ck_assert_uint_eq(im, maxval);
+    uint16_t got[16];
+    size_t np;
+    SF_ASSERT_OK(sf_image_copy_pixels(img, got, 16, &np));
+    for (size_t i = 0; i < np; i++)
+        ck_assert_msg(fabs(got[i] - want[i]) <= tol, "pixel %zu: %u vs %g", i, got[i], want[i]);
+    sf_image_free(img);
+}
+
+START_TEST(png_colour_types)
+{
+    /* RGB -> luminance with Rec. 709 weights (libpng's default) */
+    png_pixels(PNG_RGB, sizeof PNG_RGB, 3, 1, 255,
+               (const double[]){0.2126 * 255, 0.7152 * 255, 0.0722 * 255}, 1.0);
+    /* grey + alpha over white: transparent -> 255, opaque 0 -> 0, 100 at 128/255 */
+    png_pixels(PNG_GREY_ALPHA, sizeof PNG_GREY_ALPHA, 3, 1, 255,
+               (const double[]){255, 0, (100 * 128 + 255 * 127) / 255.0}, 1.0);
+    png_pixels(PNG_PALETTE, sizeof PNG_PALETTE, 2, 1, 255, (const double[]){10, 250}, 0.0);
+    png_pixels(PNG_GREY16, sizeof PNG_GREY16, 1, 2, 65535, (const double[]){0x1234, 0xfedc}, 0.0);
+    png_pixels(PNG_GREY1, sizeof PNG_GREY1, 8, 1, 255,
+               (const double[]){255, 0, 255, 255, 0, 0, 0, 0}, 0.0);
+    /* fully transparent RGBA (16 bit) is background */
+    png_pixels(PNG_RGBA16, sizeof PNG_RGBA16, 1, 1, 65535, (const double[]){65535}, 0.0);
+}
+END_TEST
+
 static uint32_t crc32_of(const uint8_t *p, size_t n)
 {
     uint32_t c = 0xffffffffu;
@@ -865,6 +908,7 @@ Suite *sf_image_suite(void)
     tcase_add_test(e, pnm_variants);
     tcase_add_test(e, pnm_bad_input);
     tcase_add_test(e, png_bad_input);
+    tcase_add_test(e, png_colour_types);
     tcase_add_test(e, options_and_api_errors);
     tcase_add_test(e, atomic_write_keeps_old_file);
     tcase_set_timeout(e, 60);
