@@ -12,5 +12,6 @@
 #include "shellfrag/sf_breakup.h"
 #include "shellfrag/sf_frags.h"
 #include "shellfrag/sf_stats.h"
+#include "shellfrag/sf_ensemble.h"
 #include "shellfrag/sf_image.h"
 #endif /* SHELLFRAG_H */

@@ -64,8 +64,13 @@ int sf_frags_get_summary(const sf_frags_t *fr, sf_frags_summary *s)
     r.mmax_frac = fr->mass[0] / m_tot;
     r.m2nd_frac = k > 1 ? fr->mass[1] / m_tot : 0.0;
     r.mavg_with_largest = m2 / m1;
-    double m1x = m1 - fr->mass[0], m2x = m2 - fr->mass[0] * fr->mass[0];
-    if (k < 2) m1x = m2x = 0; /* no fragment left: avoid rounding residue */
+    /* Moments without the largest (fragment 0), summed directly: m2 - mass[0]^2 would
+     * cancel catastrophically when the largest fragment dominates (damage regime). */
+    double m1x = 0, m2x = 0;
+    for (size_t f = 1; f < k; f++) {
+        m1x += fr->mass[f];
+        m2x += fr->mass[f] * fr->mass[f];
+    }
     r.mavg = fr->opts.include_largest ? r.mavg_with_largest : (m1x > 0 ? m2x / m1x : 0.0);
     r.dust_mass_frac = dust / m_tot;
     r.kinetic_total = ekin;

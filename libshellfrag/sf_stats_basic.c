@@ -61,7 +61,18 @@ int sf_stats_mass_summary(const double *masses, size_t n, uint32_t include_large
     r.mmax_frac = big / tot;
     r.m2nd_frac = n > 1 ? second / tot : 0;
     r.mavg_with_largest = m2 / tot;
-    double m1x = n > 1 ? tot - big : 0, m2x = n > 1 ? m2 - big * big : 0;
+    /* Moments without the largest fragment, summed directly: m2 - big^2 would cancel
+     * catastrophically when the largest fragment dominates (damage regime). */
+    double m1x = 0, m2x = 0;
+    int skipped = 0;
+    for (size_t i = 0; i < n; i++) {
+        if (!skipped && masses[i] == big) {
+            skipped = 1;
+            continue;
+        }
+        m1x += masses[i];
+        m2x += masses[i] * masses[i];
+    }
     r.mavg = include_largest ? r.mavg_with_largest : (m1x > 0 ? m2x / m1x : 0);
     r.dust_mass_frac = dust / tot;
     *s = r;
