@@ -129,7 +129,8 @@ size_t sf_sim_memory_bytes(const sf_sim_t *s)
     size_t b = sizeof *s + n * 8 * (3 * 4 + 3) + (n + 1) * 4 + e * (sizeof(sf__spring) + 8 + 8 + 4 + 4 + 4 + 1);
     if (s->xprev) b += n * 24;
     if (s->c) b += e * 8;
-    if (s->hinge_of) b += e * 4;
+    if (s->fd) b += n * 24;
+    if (s->hinge_of) b += e * 12;
     b += t * (12 + 12 + 1) + h * (16 + 4 + 8 + 8 + 1);
     b += (size_t)s->nthreads * sizeof(sf__block) + (s->blk ? (s->blk[s->nthreads - 1].in_hi) * 4 : 0);
     b += s->cap_log * sizeof(sf_sim_break) + s->cap_pvd * 16;
@@ -169,7 +170,7 @@ static int set_state(sf_sim_t *s, double *dst, const double *src, size_t n, cons
     sf_sim_energy a = {.struct_size = sizeof a}, b = {.struct_size = sizeof b};
     sf__sim_energy(s, &a);
     memcpy(dst, src, sizeof *dst * 3 * n);
-    if (dst == s->x) sf__sim_compute_forces(s, 0);
+    if (dst == s->x) { sf__sim_compute_forces(s, 0); sf__sim_unload_fresh(s); }
     sf__sim_energy(s, &b);
     s->e_input += (b.kinetic + b.elastic + b.hinge + b.wall) - (a.kinetic + a.elastic + a.hinge + a.wall);
     return SF_OK;

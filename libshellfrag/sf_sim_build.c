@@ -15,10 +15,10 @@ static int cmp_pair(const void *a, const void *b)
 void sf_sim_free(sf_sim_t *s)
 {
     if (!s) return;
-    void *p[] = {s->x, s->v, s->f, s->m, s->inv_m, s->x0, s->dloss, s->xprev, s->row, s->sp,
-                 s->k0, s->eps_th, s->c, s->si, s->int_of, s->cand, s->broken, s->hinge_of,
+    void *p[] = {s->x, s->v, s->f, s->fd, s->m, s->inv_m, s->x0, s->dloss, s->xprev, s->row, s->sp,
+                 s->k0, s->eps_th, s->c, s->si, s->int_of, s->cand, s->broken, s->hinge_of, s->sp_tri,
                  s->tri, s->tri_sp, s->tri_on, s->hv, s->hs, s->hk, s->hth0, s->h_on, s->hcand, s->blk,
-                 s->in_sp, s->log, s->out_dir, s->pvd_times, s->pvd_steps};
+                 s->in_sp, s->log, s->fresh_sp, s->fresh_h, s->out_dir, s->pvd_times, s->pvd_steps};
     for (size_t i = 0; i < sizeof p / sizeof p[0]; i++) free(p[i]);
     free(s);
 }
@@ -46,7 +46,8 @@ static double threshold(const sf_sim_options *o, uint32_t ext)
 static int build_hinges(sf_sim_t *s)
 {
     uint32_t *t1 = malloc(sizeof *t1 * s->ne), *t2 = malloc(sizeof *t2 * s->ne);
-    if (!t1 || !t2) { free(t1); free(t2); return SF_ENOMEM; }
+    s->sp_tri = malloc(sizeof *s->sp_tri * 2 * s->ne);
+    if (!t1 || !t2 || !s->sp_tri) { free(t1); free(t2); return SF_ENOMEM; }
     for (uint32_t q = 0; q < s->ne; q++) t1[q] = t2[q] = UINT32_MAX;
     for (uint32_t t = 0; t < s->nt; t++)
         for (int e = 0; e < 3; e++) {
@@ -101,6 +102,7 @@ static int build_hinges(sf_sim_t *s)
         s->hinge_of[q] = h;
         h++;
     }
+    for (uint32_t q = 0; q < s->ne; q++) { s->sp_tri[2 * q] = t1[q]; s->sp_tri[2 * q + 1] = t2[q]; }
     free(t1);
     free(t2);
     return SF_OK;
@@ -136,7 +138,10 @@ static void time_step_limit(sf_sim_t *s)
 static int make_blocks(sf_sim_t *s)
 {
     int T = (int)s->opt.threads;
-    if (T <= 0) T = omp_get_max_threads();
+    if (T <= 0) { /* auto: a thread per 30,000 springs; fewer do not pay for the barriers */
+        T = omp_get_max_threads();
+        if ((uint32_t)T > s->ne / 30000u) T = (int)(s->ne / 30000u);
+    }
     if (T < 1) T = 1;
     if ((uint32_t)T > s->n) T = (int)s->n;
     s->nthreads = T;
@@ -245,6 +250,7 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
             s->c[q] = opt->zeta * 2.0 * sqrt(s->sp[q].k * mi * mj / (mi + mj));
         }
     }
+    if (opt->zeta > 0 || opt->gamma > 0) ALLOC(s->fd, 3 * (size_t)n);
     if (nt) {
         ALLOC(s->tri, 3 * (size_t)nt); ALLOC(s->tri_sp, 3 * (size_t)nt); ALLOC(s->tri_on, nt);
         memcpy(s->tri, net->tri, sizeof *s->tri * 3 * nt);
@@ -313,6 +319,7 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
     s->fused_ok = !s->c && !s->nh && !(opt->p0 > 0);
     s->t_last_break = 0;
     sf__sim_compute_forces(s, 0);
+    sf__sim_unload_fresh(s);
     s->forces_valid = 1;
     {
         sf_sim_energy e = {.struct_size = sizeof e};

@@ -37,6 +37,8 @@ struct sf_sim {
 
     /* nodes */
     double *x, *v, *f, *m, *inv_m, *x0, *dloss, *xprev;
+    double *fd; /* [n][3] damping part of f (dashpots + viscous), NULL if undamped: its
+                   work in each half kick is the exact energy the damping removes */
     /* springs (internal row order) */
     uint32_t *row;   /* [n+1] */
     sf__spring *sp;  /* [ne] */
@@ -48,6 +50,7 @@ struct sf_sim {
     uint32_t *cand;  /* [ne] break candidates, partitioned by block */
     uint8_t *broken; /* [ne] external order */
     uint32_t *hinge_of; /* [ne] internal spring -> hinge or UINT32_MAX (NULL if none) */
+    uint32_t *sp_tri;   /* [ne][2] internal spring -> adjacent triangles (bending only) */
     /* triangles */
     uint32_t *tri;     /* [nt][3] */
     uint32_t *tri_sp;  /* [nt][3] internal spring ids */
@@ -60,6 +63,10 @@ struct sf_sim {
     uint32_t *hcand;   /* [nh] springs over the combined criterion (theta_c > 0) */
     uint32_t n_hcand;
     int oom;           /* the break log could not grow during a step */
+    /* springs and hinges removed at the last force evaluation: their forces are taken
+     * out of f after the half kick that completes the step (sf__sim_unload_fresh) */
+    uint32_t *fresh_sp, *fresh_h;
+    size_t n_fresh_sp, cap_fresh_sp, n_fresh_h, cap_fresh_h;
     /* thread blocks */
     sf__block *blk;    /* [nthreads] */
     uint32_t *in_sp;   /* incoming cross springs of all blocks */
@@ -99,6 +106,7 @@ typedef struct sf__net {
 int sf__sim_options_load(sf_sim_options *out, const sf_sim_options *user, char *err);
 int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt);
 void sf__sim_compute_forces(sf_sim_t *s, int advanced);
+void sf__sim_unload_fresh(sf_sim_t *s);
 int sf__sim_output_step(sf_sim_t *s);
 void sf__sim_energy(const sf_sim_t *s, sf_sim_energy *e);
 int sf__sim_log_push(sf_sim_t *s, uint32_t spring_ext, double strain);

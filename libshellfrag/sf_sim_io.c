@@ -113,6 +113,7 @@ int sf_sim_save(const sf_sim_t *s, const char *path)
     put(&b, s->v, sizeof(double) * 3 * s->n);
     put(&b, s->f, sizeof(double) * 3 * s->n);
     put(&b, s->dloss, sizeof(double) * s->n);
+    if (s->fd) put(&b, s->fd, sizeof(double) * 3 * s->n);
     put(&b, s->broken, s->ne);
     if (s->nt) put(&b, s->tri_on, s->nt);
     if (s->nh) put(&b, s->h_on, s->nh);
@@ -186,6 +187,7 @@ int sf_sim_load_buffer(sf_sim_t **out, const void *data, size_t size)
     uint64_t nb = get_u64(&r);
     get_arr(&r, s->x, 3 * (size_t)n, 8); get_arr(&r, s->v, 3 * (size_t)n, 8);
     get_arr(&r, s->f, 3 * (size_t)n, 8); get_arr(&r, s->dloss, n, 8);
+    if (s->fd) get_arr(&r, s->fd, 3 * (size_t)n, 8);
     get_arr(&r, s->broken, ne, 1);
     if (nt) get_arr(&r, s->tri_on, nt, 1);
     if (nh) get_arr(&r, s->h_on, nh, 1);

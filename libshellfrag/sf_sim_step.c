@@ -23,7 +23,7 @@
 #define ALWAYS_INLINE static inline __attribute__((always_inline))
 
 /* Signed dihedral angle of hinge (a, b; c, d) and its gradient with respect to the four
- * vertices (Bridson et al. 2003): theta = 0 when flat, > 0 on a convex (outward) fold. */
+ * vertices (Bridson et al. 2003): theta = 0 when flat, its sign gives the fold direction. */
 double sf__hinge_angle(const double *xa, const double *xb, const double *xc, const double *xd,
                        double *ga, double *gb, double *gc, double *gd)
 {
@@ -75,14 +75,16 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, const sf__block *B, const int 
     const double *restrict x = s->x;
     double *restrict f = s->f;
     double *restrict v = s->v;
+    double *restrict fd = s->fd;
     const sf__spring *restrict sp = s->sp;
     const uint32_t *restrict row = s->row;
     const double *restrict c = s->c;
     const uint32_t lo = B->lo, hi = B->hi;
     uint32_t *restrict cand = s->cand + row[lo];
     uint32_t nc = 0;
-    const double dt = s->dt;
     for (uint32_t i = lo; i < hi; i++) f[3 * i] = f[3 * i + 1] = f[3 * i + 2] = 0.0;
+    if (fd)
+        for (uint32_t i = lo; i < hi; i++) fd[3 * i] = fd[3 * i + 1] = fd[3 * i + 2] = 0.0;
     /* springs from lower blocks, in spring order: only the reaction on our node j */
     for (uint32_t p = B->in_lo; p < B->in_hi; p++) {
         const uint32_t q = s->in_sp[p], i = s->si[q], j = sp[q].j;
@@ -93,7 +95,11 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, const sf__block *B, const int 
         if (damped) {
             const double dvd = (v[3 * j] - v[3 * i]) * dx + (v[3 * j + 1] - v[3 * i + 1]) * dy +
                                (v[3 * j + 2] - v[3 * i + 2]) * dz;
-            g += c[q] * dvd / (r * r);
+            const double gd = c[q] * dvd / (r * r);
+            g += gd;
+            fd[3 * j] -= gd * dx;
+            fd[3 * j + 1] -= gd * dy;
+            fd[3 * j + 2] -= gd * dz;
         }
         f[3 * j] -= g * dx;
         f[3 * j + 1] -= g * dy;
@@ -101,9 +107,12 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, const sf__block *B, const int 
     }
     for (uint32_t i = lo; i < hi; i++) {
         const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
-        double fx = f[3 * i], fy = f[3 * i + 1], fz = f[3 * i + 2], loss = 0;
-        double vxi = 0, vyi = 0, vzi = 0;
-        if (damped) { vxi = v[3 * i]; vyi = v[3 * i + 1]; vzi = v[3 * i + 2]; }
+        double fx = f[3 * i], fy = f[3 * i + 1], fz = f[3 * i + 2];
+        double vxi = 0, vyi = 0, vzi = 0, dfx = 0, dfy = 0, dfz = 0;
+        if (damped) {
+            vxi = v[3 * i]; vyi = v[3 * i + 1]; vzi = v[3 * i + 2];
+            dfx = fd[3 * i]; dfy = fd[3 * i + 1]; dfz = fd[3 * i + 2];
+        }
         const uint32_t qe = row[i + 1];
         for (uint32_t q = row[i]; q < qe; q++) {
             const uint32_t j = sp[q].j;
@@ -115,7 +124,14 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, const sf__block *B, const int 
                     (v[3 * j] - vxi) * dx + (v[3 * j + 1] - vyi) * dy + (v[3 * j + 2] - vzi) * dz;
                 const double gd = c[q] * dvd / (r * r);
                 g += gd;
-                loss += gd * dvd;
+                dfx += gd * dx;
+                dfy += gd * dy;
+                dfz += gd * dz;
+                if (j < hi) {
+                    fd[3 * j] -= gd * dx;
+                    fd[3 * j + 1] -= gd * dy;
+                    fd[3 * j + 2] -= gd * dz;
+                }
             }
             fx += g * dx;
             fy += g * dy;
@@ -127,7 +143,7 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, const sf__block *B, const int 
             }
             if (__builtin_expect(r > sp[q].lcrit, 0)) cand[nc++] = q;
         }
-        if (damped) s->dloss[i] += dt * loss;
+        if (damped) { fd[3 * i] = dfx; fd[3 * i + 1] = dfy; fd[3 * i + 2] = dfz; }
         f[3 * i] = fx;
         f[3 * i + 1] = fy;
         f[3 * i + 2] = fz;
@@ -144,15 +160,15 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, const sf__block *B, const int 
 /* Per-node forces that only touch the node itself: viscous damping and the wall. */
 static void block_node_forces(sf_sim_t *s, const sf__block *B)
 {
-    const double gam = s->opt.gamma, kw = s->kwall, zw = s->z_wall, dt = s->dt;
+    const double gam = s->opt.gamma, kw = s->kwall, zw = s->z_wall;
     for (uint32_t i = B->lo; i < B->hi; i++) {
         double *fi = s->f + 3 * i, *vi = s->v + 3 * i;
         if (gam > 0) {
-            double gm = gam * s->m[i];
-            fi[0] -= gm * vi[0];
-            fi[1] -= gm * vi[1];
-            fi[2] -= gm * vi[2];
-            s->dloss[i] += dt * gm * (vi[0] * vi[0] + vi[1] * vi[1] + vi[2] * vi[2]);
+            double gm = gam * s->m[i], *di = s->fd + 3 * i;
+            for (int d = 0; d < 3; d++) {
+                fi[d] -= gm * vi[d];
+                di[d] -= gm * vi[d];
+            }
         }
         if (kw > 0 && s->x[3 * i + 2] < zw) fi[2] += kw * s->m[i] * (zw - s->x[3 * i + 2]);
     }
@@ -264,6 +280,19 @@ static double criterion(const sf_sim_t *s, uint32_t q)
     return c;
 }
 
+static int push_u32(uint32_t **a, size_t *n, size_t *cap, uint32_t v)
+{
+    if (*n == *cap) {
+        size_t c = *cap ? 2 * *cap : 256;
+        uint32_t *p = realloc(*a, sizeof *p * c);
+        if (!p) return -1;
+        *a = p;
+        *cap = c;
+    }
+    (*a)[(*n)++] = v;
+    return 0;
+}
+
 static void break_spring(sf_sim_t *s, uint32_t q)
 {
     sf__spring *p = s->sp + q;
@@ -277,12 +306,53 @@ static void break_spring(sf_sim_t *s, uint32_t q)
     s->n_broken++;
     s->t_last_break = s->t;
     if (sf__sim_log_push(s, p->ext, eps)) s->oom = 1;
-    if (s->hinge_of && s->hinge_of[q] != UINT32_MAX && s->h_on[s->hinge_of[q]]) {
-        uint32_t h = s->hinge_of[q];
-        double d = hinge_theta(s, h) - s->hth0[h];
-        s->e_broken += 0.5 * s->hk[h] * d * d;
-        s->h_on[h] = 0;
+    if (push_u32(&s->fresh_sp, &s->n_fresh_sp, &s->cap_fresh_sp, q)) s->oom = 1;
+    /* A hinge goes with any of its five springs: once a wing is cut its triangle can
+     * collapse, and the hinge force (~1/height) would make the integration unstable. */
+    if (!s->sp_tri) return;
+    for (int w = 0; w < 2; w++) {
+        uint32_t t = s->sp_tri[2 * q + w];
+        if (t == UINT32_MAX) continue;
+        for (int e = 0; e < 3; e++) {
+            uint32_t h = s->hinge_of[s->tri_sp[3 * t + e]];
+            if (h == UINT32_MAX || !s->h_on[h]) continue;
+            double d = hinge_theta(s, h) - s->hth0[h];
+            s->e_broken += 0.5 * s->hk[h] * d * d;
+            s->h_on[h] = 0;
+            if (push_u32(&s->fresh_h, &s->n_fresh_h, &s->cap_fresh_h, h)) s->oom = 1;
+        }
     }
+}
+
+/* Take the forces of the springs and hinges removed at the last evaluation out of f.
+ * They acted in the half kick that completed that step (consistent with their elastic
+ * energy being booked as "broken" at that moment) but must not act in the next. */
+void sf__sim_unload_fresh(sf_sim_t *s)
+{
+    for (size_t k = 0; k < s->n_fresh_sp; k++) {
+        uint32_t q = s->fresh_sp[k], i = s->si[q], j = s->sp[q].j;
+        const double *xi = s->x + 3 * i, *xj = s->x + 3 * j;
+        double d[3] = {xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]};
+        double r = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        /* the elastic part only: the dashpot part stays in fd and f for one more half
+         * kick, and its work is booked there like any damping */
+        double g = s->k0[q] * (r - s->sp[q].l0) / r;
+        for (int e = 0; e < 3; e++) {
+            s->f[3 * i + e] -= g * d[e];
+            s->f[3 * j + e] += g * d[e];
+        }
+    }
+    for (size_t k = 0; k < s->n_fresh_h; k++) {
+        uint32_t h = s->fresh_h[k];
+        const uint32_t *hv = s->hv + 4 * h;
+        double g[4][3];
+        double th = sf__hinge_angle(s->x + 3 * hv[0], s->x + 3 * hv[1], s->x + 3 * hv[2],
+                                    s->x + 3 * hv[3], g[0], g[1], g[2], g[3]);
+        double a = -s->hk[h] * (th - s->hth0[h]);
+        for (int v = 0; v < 4; v++)
+            for (int e = 0; e < 3; e++) s->f[3 * hv[v] + e] -= a * g[v][e];
+    }
+    s->n_fresh_sp = s->n_fresh_h = 0;
 }
 
 /* Break the candidates of this force evaluation: kernel candidates in block (= spring)
@@ -337,6 +407,23 @@ void sf__sim_compute_forces(sf_sim_t *s, int advanced)
     serial_forces(s, advanced);
 }
 
+/* Half kick that books the damping forces' work exactly: a kick changes the kinetic
+ * energy by h F . (v_before + v_after) / 2, so that term of F_damping is the loss. */
+static void damped_kick(sf_sim_t *s, const sf__block *B)
+{
+    const double h = 0.5 * s->dt;
+    for (uint32_t i = B->lo; i < B->hi; i++) {
+        const double a = h * s->inv_m[i];
+        double w = 0;
+        for (int d = 0; d < 3; d++) {
+            double v0 = s->v[3 * i + d], v1 = v0 + a * s->f[3 * i + d];
+            w += s->fd[3 * i + d] * (v0 + v1);
+            s->v[3 * i + d] = v1;
+        }
+        s->dloss[i] -= 0.5 * h * w;
+    }
+}
+
 static void block_drift(sf_sim_t *s, int b)
 {
     const sf__block *B = s->blk + b;
@@ -344,10 +431,11 @@ static void block_drift(sf_sim_t *s, int b)
     double *restrict x = s->x, *restrict v = s->v;
     const double *restrict f = s->f, *restrict im = s->inv_m;
     if (s->xprev) memcpy(s->xprev + 3 * B->lo, x + 3 * B->lo, sizeof *x * 3 * (B->hi - B->lo));
+    if (s->fd) damped_kick(s, B);
     for (uint32_t i = B->lo; i < B->hi; i++) {
         const double a = h * im[i];
         for (int d = 0; d < 3; d++) {
-            v[3 * i + d] += a * f[3 * i + d];
+            if (!s->fd) v[3 * i + d] += a * f[3 * i + d];
             x[3 * i + d] += dt * v[3 * i + d];
         }
     }
@@ -357,6 +445,7 @@ static void block_kick(sf_sim_t *s, int b)
 {
     const sf__block *B = s->blk + b;
     const double h = 0.5 * s->dt;
+    if (s->fd) { damped_kick(s, B); return; }
     for (uint32_t i = B->lo; i < B->hi; i++) {
         const double a = h * s->inv_m[i];
         for (int d = 0; d < 3; d++) s->v[3 * i + d] += a * s->f[3 * i + d];
@@ -386,6 +475,7 @@ static void one_step(sf_sim_t *s)
         serial_forces(s, 1);
         if (!fused) block_kick(s, b);
     }
+    sf__sim_unload_fresh(s);
 }
 
 static int report(sf_sim_t *s, uint64_t total, double t_end)
@@ -415,7 +505,11 @@ static int advance(sf_sim_t *s, uint64_t n, int run)
     s->errmsg[0] = 0;
     const uint64_t total = run ? 0 : s->steps + n;
     int rc = SF_OK;
-    if (!s->forces_valid) { sf__sim_compute_forces(s, 0); s->forces_valid = 1; }
+    if (!s->forces_valid) {
+        sf__sim_compute_forces(s, 0);
+        sf__sim_unload_fresh(s);
+        s->forces_valid = 1;
+    }
     for (uint64_t k = 0; run || k < n; k++) {
         if (run) {
             if (s->t >= s->opt.t_max) break;

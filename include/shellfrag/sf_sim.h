@@ -19,8 +19,9 @@
  *   (l - l0)/l0 exceeds its threshold: one common eps_c (the paper) or quenched disorder
  *   from the seed (uniform band or Weibull);
  * - optional spring-axis dashpots (damping ratio zeta), global viscous damping gamma,
- *   dihedral bending hinges (discrete shells, stiffness from E, h and nu = 1/3) with an
- *   optional combined criterion (eps/eps_c)^2 + |dtheta|/theta_c >= 1;
+ *   dihedral bending hinges (discrete shells, stiffness from E, h and nu = 1/3; a hinge
+ *   is removed with any of the five springs of its two triangles) with an optional
+ *   combined criterion (eps/eps_c)^2 + |dtheta|/theta_c >= 1;
  * - loads: radial impact velocity v0; internal pressure p0 on all triangles, on intact
  *   triangles only, or as a pulse; a rigid frictionless plane approached at speed V.
  *
@@ -95,8 +96,8 @@ enum sf_stop_rule {
  */
 typedef struct sf_sim_options {
     uint32_t struct_size; /**< set by sf_sim_options_default(); do not touch */
-    uint32_t threads;     /**< OpenMP threads, 0 = the OpenMP default; results do not
-                               depend on it */
+    uint32_t threads;     /**< OpenMP threads; 0 = auto (the OpenMP default, but at most
+                               one per 30,000 springs); results do not depend on it */
     uint64_t seed;        /**< seed of the threshold disorder; default 1 */
     double young;         /**< Young's modulus E, > 0; default 1 */
     double density;       /**< density rho, > 0; default 1 */
@@ -133,7 +134,9 @@ typedef struct sf_sim_options {
                                  0 = (omega_max/2)^2 */
     double dt;              /**< time step, 0 = dt_safety * 2/omega_max; a value above
                                  the stability limit 2/omega_max is SF_EUNSTABLE */
-    double dt_safety;       /**< in (0, 1]; default 0.1 */
+    double dt_safety;       /**< in (0, 1]; default 0.07: the energy error of velocity
+                                 Verlet grows as (omega dt)^2; 0.07 keeps it below 1e-5 and
+                                 the period of the stiffest spring within 0.1% */
     double quiet_time;      /**< >= 0; 0 = three breathing periods 2 pi/omega_b,
                                  omega_b = sqrt(2E/rho)/R */
     double t_min;           /**< earliest quiet stop, >= 0; default 0 */
