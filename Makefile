@@ -47,8 +47,15 @@ SF_CFLAGS = -std=c11 $(WARN) -fPIC -fvisibility=hidden -ffp-contract=off -fopenm
             $(DEP_CFLAGS) $(SAN_FLAGS)
 SO_LDFLAGS = -shared -Wl,-soname,libshellfrag.so.$(SOVERSION) \
              -Wl,--version-script,libshellfrag/shellfrag.map -Wl,--no-undefined -fopenmp
+# MPI=1 builds the example drivers with mpicc and -DSF_USE_MPI (sf-sweep across machines);
+# use a build folder of its own, e.g. make MPI=1 B=build-mpi.
+EXCC = $(CC)
+ifeq ($(MPI),1)
+EXCC = mpicc
+MPI_FLAGS = -DSF_USE_MPI
+endif
 # Programs use public headers only and link the build tree's .so through a relative rpath.
-APP_CFLAGS = -std=c11 $(WARN) -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -Iinclude $(SAN_FLAGS)
+APP_CFLAGS = -std=c11 $(WARN) -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -Iinclude $(SAN_FLAGS) $(MPI_FLAGS)
 APP_LIBS   = -L$(B)/lib -lshellfrag -Wl,-rpath,'$$ORIGIN/../lib' -lm $(SAN_FLAGS)
 
 SRC      = $(sort $(wildcard libshellfrag/*.c))
@@ -101,8 +108,8 @@ $(PCFILE): pkgconfig/shellfrag.pc.in
 
 examples: $(EX_BIN)
 
-$(B)/bin/%: examples/%.c $(HDRS) $(SO_LINKS) | $(B)/bin
-	$(CC) $(APP_CFLAGS) $(CFLAGS) $< -o $@ $(APP_LIBS)
+$(B)/bin/%: examples/%.c $(HDRS) $(wildcard examples/*.h) $(SO_LINKS) | $(B)/bin
+	$(EXCC) $(APP_CFLAGS) $(CFLAGS) $< -o $@ $(APP_LIBS)
 
 # ---- tests -------------------------------------------------------------------------
 # One Check suite per tests/test_<name>.c, defining Suite *sf_<name>_suite(void); the
