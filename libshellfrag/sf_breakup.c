@@ -1,4 +1,5 @@
 /* The break-up handle: lifecycle, run, and the copy-out accessors (STYLE.md C8). */
+#include <stdio.h>
 #include <stdlib.h>
 
 #include "sf_breakup_internal.h"
@@ -42,6 +43,10 @@ int sf_breakup_run(sf_breakup_t *bk)
 {
     if (!bk) return sf__fail(NULL, SF_EINVAL, "sf_breakup_run: handle is NULL");
     bk->errmsg[0] = '\0';
+    /* a fit with too few bins only gives NaN, but its helper records a message: put the
+     * thread's previous message back on success so that sf_last_error() is not stale */
+    char saved[SF__ERRMSG_LEN];
+    snprintf(saved, sizeof saved, "%s", sf_last_error());
     const double t0 = sf__wall_seconds();
     sf__bk_stats st;
     memset(&st, 0, sizeof st);
@@ -69,7 +74,7 @@ int sf_breakup_run(sf_breakup_t *bk)
     res.wall_seconds = sf__wall_seconds() - t0;
     bk->res = res;
     bk->has_run = 1;
-    return SF_OK;
+    return sf__fail(NULL, SF_OK, "%s", saved);
 }
 
 int sf_breakup_get_options(const sf_breakup_t *bk, sf_breakup_options *out)

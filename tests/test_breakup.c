@@ -300,11 +300,14 @@ START_TEST(mass_and_counts)
 
     o = base_options(1.0, 3, 12, 7, SF_BREAKUP_MODE_FULL);
     o.initial_mass = SF_BREAKUP_MASS_FIXED;
+    sf_clear_error();
     bk = run_model(&o);
+    ck_assert_str_eq(sf_last_error(), ""); /* the empty tau window is NaN, not an error */
     r = results_of(bk);
     ck_assert_uint_eq(r.n_fragments, 7u << 12);
     ck_assert_uint_eq(r.max_generation, 12);
     ck_assert(r.mass_initial == 7.0 && r.mass_final == 7.0);
+    ck_assert(isnan(r.tau) && r.tau_bins == 0); /* one mass only */
     sf_breakup_free(bk);
 }
 END_TEST
