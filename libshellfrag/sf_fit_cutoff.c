@@ -4,6 +4,8 @@
  * costs O(1) per evaluation once Z(tau, m*) is known; Z is integrated numerically
  * (Simpson in u = ln m), which also works for tau <= 1. The maximum is found by
  * Nelder-Mead in (tau, ln m*); errors come from the inverse numerical Hessian.
+ * Integer data (discrete fit) use the same sufficient statistics with the normalising
+ * sum Z = sum_{k >= kmin} k^-tau e^(-k/m*) instead of the integral.
  */
 #include <stdlib.h>
 
@@ -11,6 +13,7 @@
 
 typedef struct cut_data {
     double n, sum_log, sum_x, xmin;
+    int discrete;
 } cut_data;
 
 /* ln Z = ln int_xmin^inf m^-tau exp(-m/ms) dm, by Simpson on u = ln m. */
@@ -37,10 +40,36 @@ static double log_norm(double tau, double ms, double xmin)
     return log(s) + gmax + e * u0 - xmin / ms;
 }
 
+/*
+ * ln Z for integers, Z = sum_{k >= kmin} k^-tau exp(-k/ms): the first DIRECT terms are
+ * summed, the rest by Euler-Maclaurin from K = kmin + DIRECT on, i.e. the integral
+ * (log_norm above) plus f(K)/2 - f1(K)/12 + f3(K)/720 (fj the j-th derivative). With
+ * DIRECT = 200 the next correction is below 1e-12 of Z whatever ms is: for a small ms
+ * the tail itself is negligible (f(K)/f(kmin) < e^(-200/ms)); for a large one the
+ * derivatives scale as (tau/K)^j. Terms are shifted by g(kmin), g = ln f, so nothing
+ * overflows or underflows.
+ */
+static double log_norm_discrete(double tau, double ms, double kmin)
+{
+    enum { DIRECT = 200 };
+    double g0 = -tau * log(kmin) - kmin / ms, s = 0;
+    for (int j = 0; j < DIRECT; j++) {
+        double k = kmin + j;
+        s += exp(-tau * log(k) - k / ms - g0);
+    }
+    double K = kmin + DIRECT, fK = exp(-tau * log(K) - K / ms - g0);
+    /* a = f1/f; f3/f = a^3 + 3 a a1 + a2 with a1 = da/dk = tau/K^2, a2 = -2 tau/K^3 */
+    double a = -tau / K - 1.0 / ms, a1 = tau / (K * K), a2 = -2.0 * tau / (K * K * K);
+    double em = 0.5 - a / 12.0 + (a * a * a + 3 * a * a1 + a2) / 720.0;
+    double tail = exp(log_norm(tau, ms, K) - g0) + fK * em;
+    return log(s + tail) + g0;
+}
+
 static double nll(const cut_data *d, double tau, double ms)
 {
     if (!(ms > 0) || !sf__finite(tau) || !sf__finite(ms)) return INFINITY;
-    double v = tau * d->sum_log + d->sum_x / ms + d->n * log_norm(tau, ms, d->xmin);
+    double ln_z = d->discrete ? log_norm_discrete(tau, ms, d->xmin) : log_norm(tau, ms, d->xmin);
+    double v = tau * d->sum_log + d->sum_x / ms + d->n * ln_z;
     return sf__finite(v) ? v : INFINITY;
 }
 
@@ -90,20 +119,26 @@ static void nelder_mead(const cut_data *d, double p[2], double step[2])
     p[1] = s[b][1];
 }
 
-int sf_stats_fit_cutoff(const double *x, size_t n, double xmin, sf_cutoff_fit *fit)
+/* The shared MLE behind the continuous and the discrete fit. */
+static int fit_cutoff(const double *x, size_t n, double xmin, int discrete, sf_cutoff_fit *fit)
 {
-    if (!x || !fit)
-        return sf__fail(NULL, SF_EINVAL, "sf_stats_fit_cutoff: %s is NULL", x ? "fit" : "x");
+    const char *fn = discrete ? "sf_stats_fit_cutoff_discrete" : "sf_stats_fit_cutoff";
+    if (!x || !fit) return sf__fail(NULL, SF_EINVAL, "%s: %s is NULL", fn, x ? "fit" : "x");
     int rc = sf__result_size_check(fit->struct_size, sizeof *fit, sizeof *fit, "sf_cutoff_fit");
     if (rc) return rc;
     if (!(xmin > 0) || !sf__finite(xmin))
         return sf__fail(NULL, SF_EINVAL, "xmin=%g, need finite and > 0", xmin);
-    cut_data d = {0, 0, 0, xmin};
+    if (discrete && (xmin != floor(xmin) || xmin > 1e15))
+        return sf__fail(NULL, SF_EINVAL, "xmin=%g, need an integer >= 1 for discrete data", xmin);
+    cut_data d = {0, 0, 0, xmin, discrete};
     double xmax = 0;
     for (size_t i = 0; i < n; i++) {
         if (!sf__finite(x[i]))
             return sf__fail(NULL, SF_EINVAL, "x[%zu]=%g, need finite values", i, x[i]);
         if (x[i] < xmin) continue;
+        if (discrete && x[i] != floor(x[i]))
+            return sf__fail(NULL, SF_EINVAL, "x[%zu]=%g, need integers for discrete data", i,
+                            x[i]);
         d.n += 1;
         d.sum_log += log(x[i]);
         d.sum_x += x[i];
@@ -112,7 +147,8 @@ int sf_stats_fit_cutoff(const double *x, size_t n, double xmin, sf_cutoff_fit *f
     if (d.n < 10)
         return sf__fail(NULL, SF_EINVAL, "%.0f values >= xmin=%g, need >= 10", d.n, xmin);
     /* start: the pure power-law MLE and a cut-off at the mean */
-    double denom = d.sum_log - d.n * log(xmin);
+    /* (CSN's xmin - 1/2 approximation for integers) */
+    double denom = d.sum_log - d.n * log(discrete ? xmin - 0.5 : xmin);
     double p[2] = {denom > 0 ? 1.0 + d.n / denom : 1.5, log(d.sum_x / d.n)};
     if (!(p[0] < 5)) p[0] = 2;
     double step[2] = {0.2, 1.0};
@@ -138,8 +174,18 @@ int sf_stats_fit_cutoff(const double *x, size_t n, double xmin, sf_cutoff_fit *f
     r.m_star = ms;
     r.tau_err = det > 0 ? sqrt(fmm / det) : INFINITY;
     r.m_star_err = det > 0 ? sqrt(ftt / det) : INFINITY;
-    r.amplitude = exp(-log_norm(tau, ms, xmin));
+    r.amplitude = exp(-(discrete ? log_norm_discrete(tau, ms, xmin) : log_norm(tau, ms, xmin)));
     r.loglik = -f0;
     *fit = r;
     return SF_OK;
+}
+
+int sf_stats_fit_cutoff(const double *x, size_t n, double xmin, sf_cutoff_fit *fit)
+{
+    return fit_cutoff(x, n, xmin, 0, fit);
+}
+
+int sf_stats_fit_cutoff_discrete(const double *x, size_t n, double xmin, sf_cutoff_fit *fit)
+{
+    return fit_cutoff(x, n, xmin, 1, fit);
 }

@@ -345,6 +345,19 @@ START_TEST(mesh_fragments)
 }
 END_TEST
 
+/* <M> without the largest when the largest dominates: summed directly, no cancellation. */
+START_TEST(mavg_with_dominant_largest)
+{
+    double m[3] = {2, 1e9, 1}, x[9] = {0};
+    sf_frags_t *fr = NULL;
+    SF_ASSERT_OK(sf_frags_create_graph(&fr, 3, m, x, NULL, NULL, 0, NULL, NULL, NULL, NULL));
+    sf_frags_summary s = {.struct_size = sizeof s};
+    SF_ASSERT_OK(sf_frags_get_summary(fr, &s));
+    ck_assert_double_eq_tol(s.mavg, 5.0 / 3, 1e-15);
+    sf_frags_free(fr);
+}
+END_TEST
+
 Suite *sf_frags_suite(void);
 Suite *sf_frags_suite(void)
 {
@@ -358,6 +371,7 @@ Suite *sf_frags_suite(void)
     tcase_add_test(tc, csv_written_atomically);
     tcase_add_test(tc, bad_input);
     tcase_add_test(tc, mesh_fragments);
+    tcase_add_test(tc, mavg_with_dominant_largest);
     suite_add_tcase(s, tc);
     return s;
 }

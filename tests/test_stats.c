@@ -139,6 +139,41 @@ START_TEST(cutoff_recovers_both)
 }
 END_TEST
 
+/* Integers with p(k) ~ k^-1.5 exp(-k/50), k >= 1: zeta(1.5) draws thinned by
+ * exp(-(k-1)/50). The discrete fit recovers both; the continuous one is biased. */
+START_TEST(cutoff_discrete_recovers_both)
+{
+    size_t n = sf_test_under_valgrind() ? 20000 : 100000, k = 0;
+    double *x = malloc(n * sizeof *x);
+    uint64_t c = 4242;
+    while (k < n) {
+        double m = zipf(1.5, &c);
+        if (u01(c++) < exp(-(m - 1) / 50)) x[k++] = m;
+    }
+    sf_cutoff_fit f = {.struct_size = sizeof f}, g = {.struct_size = sizeof g};
+    SF_ASSERT_OK(sf_stats_fit_cutoff_discrete(x, n, 1.0, &f));
+    double tol = sf_test_under_valgrind() ? 0.05 : 0.03;
+    ck_assert_msg(fabs(f.tau - 1.5) < tol, "tau=%g +- %g", f.tau, f.tau_err);
+    ck_assert_msg(fabs(f.m_star / 50 - 1) < 0.15, "m_star=%g +- %g", f.m_star, f.m_star_err);
+    ck_assert_msg(f.tau_err > 0 && f.tau_err < 0.02, "tau_err=%g", f.tau_err);
+    /* the amplitude is 1/Z: compare with the sum done term by term */
+    double z = 0;
+    for (int j = 1; j < 100000; j++) z += pow(j, -f.tau) * exp(-j / f.m_star);
+    ck_assert_double_eq_tol(f.amplitude * z, 1.0, 1e-10);
+    SF_ASSERT_OK(sf_stats_fit_cutoff(x, n, 1.0, &g));
+    ck_assert_msg(fabs(g.tau - 1.5) > 2 * fabs(f.tau - 1.5), "continuous tau=%g, discrete %g",
+                  g.tau, f.tau);
+    /* from xmin = 3 on, the same law */
+    SF_ASSERT_OK(sf_stats_fit_cutoff_discrete(x, n, 3.0, &f));
+    ck_assert_msg(fabs(f.tau - 1.5) < 0.06, "tau(xmin=3)=%g +- %g", f.tau, f.tau_err);
+    x[7] = 2.5;
+    SF_ASSERT_RC(sf_stats_fit_cutoff_discrete(x, n, 1.0, &f), SF_EINVAL);
+    ck_assert_ptr_nonnull(strstr(sf_last_error(), "integers"));
+    SF_ASSERT_RC(sf_stats_fit_cutoff_discrete(x, n, 1.5, &f), SF_EINVAL);
+    free(x);
+}
+END_TEST
+
 START_TEST(critical_series)
 {
     enum { N = 16 };
@@ -298,6 +333,10 @@ START_TEST(group_means_and_mass_summary)
     ck_assert_double_eq_tol(s.mmax_frac, 5.0 / 12, 1e-15);
     ck_assert_double_eq_tol(s.m2nd_frac, 3.0 / 12, 1e-15);
     ck_assert_uint_eq(s.n_dust, 2);
+    /* a dominant largest fragment (damage regime): M2 - M_max^2 would cancel to garbage */
+    double big[3] = {1, 1e9, 2};
+    SF_ASSERT_OK(sf_stats_mass_summary(big, 3, 0, 0, &s));
+    ck_assert_double_eq_tol(s.mavg, 5.0 / 3, 1e-15);
 }
 END_TEST
 
@@ -372,6 +411,7 @@ Suite *sf_stats_suite(void)
     tcase_add_test(tc, powerlaw_mle_discrete);
     tcase_add_test(tc, powerlaw_bootstrap_p_value);
     tcase_add_test(tc, cutoff_recovers_both);
+    tcase_add_test(tc, cutoff_discrete_recovers_both);
     tcase_add_test(tc, critical_series);
     tcase_add_test(tc, collapse_recovers_delta);
     tcase_add_test(tc, histogram_density_and_ls_tau);

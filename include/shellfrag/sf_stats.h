@@ -220,6 +220,17 @@ typedef struct sf_cutoff_fit {
 SF_API SF_NODISCARD int sf_stats_fit_cutoff(const double *x, size_t n, double xmin,
                                             sf_cutoff_fit *fit);
 
+/** Maximum-likelihood power law with exponential cut-off for integer data (fragment
+ *  sizes in nodes or pixels): p(k) = k^-tau exp(-k/m_star) / Z for integers k >= xmin,
+ *  Z = sum_{k >= xmin} k^-tau exp(-k/m_star) (200 terms summed directly, the rest by
+ *  Euler-Maclaurin). Values below xmin are skipped; errors and amplitude (= 1/Z) as
+ *  sf_stats_fit_cutoff().
+ *  @param[in] xmin lower bound, an integer >= 1
+ *  @return SF_OK, SF_EINVAL (fewer than 10 values, NaN, non-integer value >= xmin or
+ *  xmin, no maximum found) or SF_EVERSION. @since 0.1.0 */
+SF_API SF_NODISCARD int sf_stats_fit_cutoff_discrete(const double *x, size_t n, double xmin,
+                                                     sf_cutoff_fit *fit);
+
 /** Least squares of ln F = ln A - tau ln m - m/m_star on the log-binned density of
  *  @p x (bins with centres in [xmin, xmax], weighted by their counts).
  *  @return SF_OK, SF_EINVAL (fewer than 4 non-empty bins, no cut-off: fitted
