@@ -30,6 +30,12 @@ CONSTANTS = {
     'SF_BREAKUP_TABLE_S': 2,
     'SF_BREAK_ALL': 0,
     'SF_BREAK_MOST_STRAINED': 1,
+    'SF_COLLAPSE_CONTROL': 0,
+    'SF_COLLAPSE_F': 2,
+    'SF_COLLAPSE_M': 1,
+    'SF_COLLAPSE_NCOL': 5,
+    'SF_COLLAPSE_X': 3,
+    'SF_COLLAPSE_Y': 4,
     'SF_CRITICAL_ABOVE': 1,
     'SF_CRITICAL_BELOW': -1,
     'SF_CRITICAL_BOTH': 0,
@@ -43,6 +49,38 @@ CONSTANTS = {
     'SF_EIO': -9,
     'SF_ENOMEM': -2,
     'SF_ENOTFOUND': -12,
+    'SF_ENS_CONTROL': 0,
+    'SF_ENS_DUST_FRAC': 14,
+    'SF_ENS_DUST_FRAC_ERR': 15,
+    'SF_ENS_M2ND': 4,
+    'SF_ENS_M2ND_ERR': 5,
+    'SF_ENS_MAVG': 10,
+    'SF_ENS_MAVG_ALL': 12,
+    'SF_ENS_MAVG_ALL_ERR': 13,
+    'SF_ENS_MAVG_ERR': 11,
+    'SF_ENS_MMAX': 2,
+    'SF_ENS_MMAX_ERR': 3,
+    'SF_ENS_MTOT': 16,
+    'SF_ENS_MTOT_ERR': 17,
+    'SF_ENS_N': 1,
+    'SF_ENS_NCOL': 18,
+    'SF_ENS_NDUST': 8,
+    'SF_ENS_NDUST_ERR': 9,
+    'SF_ENS_NFRAG': 6,
+    'SF_ENS_NFRAG_ERR': 7,
+    'SF_ENS_REAL_CONTROL': 0,
+    'SF_ENS_REAL_DUST_FRAC': 7,
+    'SF_ENS_REAL_M2ND': 4,
+    'SF_ENS_REAL_MAVG': 5,
+    'SF_ENS_REAL_MAVG_ALL': 6,
+    'SF_ENS_REAL_MMAX': 3,
+    'SF_ENS_REAL_MTOT': 8,
+    'SF_ENS_REAL_NCOL': 9,
+    'SF_ENS_REAL_NDUST': 2,
+    'SF_ENS_REAL_NFRAG': 1,
+    'SF_ENS_VALUE_MASS': 0,
+    'SF_ENS_VALUE_RG': 1,
+    'SF_ENS_VALUE_SHAPE': 2,
     'SF_ERANGE': -4,
     'SF_ESTATE': -7,
     'SF_EUNSTABLE': -11,
@@ -159,6 +197,33 @@ class sf_collapse_fit(Structure):
     ]
 
 
+class sf_critical_exponents(Structure):
+    _fields_ = [
+        ('struct_size', c_uint32),
+        ('side', c_int32),
+        ('n_points', c_uint32),
+        ('n_points_mavg', c_uint32),
+        ('weighted', c_uint32),
+        ('mavg_status', c_int32),
+        ('n_bootstrap', c_uint32),
+        ('flags', c_uint32),
+        ('xc', c_double),
+        ('xc_err', c_double),
+        ('alpha_mmax', c_double),
+        ('alpha_mmax_err', c_double),
+        ('beta_mmax', c_double),
+        ('beta_mmax_err', c_double),
+        ('chi2_dof_mmax', c_double),
+        ('xc_mavg', c_double),
+        ('xc_mavg_err', c_double),
+        ('gamma_mavg', c_double),
+        ('gamma_mavg_err', c_double),
+        ('gamma_mavg_below', c_double),
+        ('gamma_mavg_below_err', c_double),
+        ('chi2_dof_mavg', c_double),
+    ]
+
+
 class sf_critical_fit(Structure):
     _fields_ = [
         ('struct_size', c_uint32),
@@ -197,6 +262,30 @@ class sf_cutoff_fit(Structure):
         ('m_star_err', c_double),
         ('amplitude', c_double),
         ('loglik', c_double),
+    ]
+
+
+class sf_ensemble_critical_options(Structure):
+    _fields_ = [
+        ('struct_size', c_uint32),
+        ('side', c_int32),
+        ('n_bootstrap', c_uint32),
+        ('flags', c_uint32),
+        ('seed', c_uint64),
+        ('xc_lo', c_double),
+        ('xc_hi', c_double),
+        ('x_lo', c_double),
+        ('x_hi', c_double),
+    ]
+
+
+class sf_ensemble_options(Structure):
+    _fields_ = [
+        ('struct_size', c_uint32),
+        ('include_largest', c_uint32),
+        ('dust_max_nodes', c_uint32),
+        ('keep_fragments', c_uint32),
+        ('dust_mass', c_double),
     ]
 
 
@@ -475,7 +564,7 @@ class sf_sim_options(Structure):
 sf_log_fn = CFUNCTYPE(None, c_int, c_char_p, c_void_p)
 sf_progress_fn = CFUNCTYPE(c_int, c_void_p, c_void_p)
 
-STRUCTS = {'sf_breakup_options': sf_breakup_options, 'sf_breakup_results': sf_breakup_results, 'sf_collapse_fit': sf_collapse_fit, 'sf_critical_fit': sf_critical_fit, 'sf_critical_options': sf_critical_options, 'sf_cutoff_fit': sf_cutoff_fit, 'sf_frags_options': sf_frags_options, 'sf_frags_summary': sf_frags_summary, 'sf_hist_options': sf_hist_options, 'sf_image_fragment': sf_image_fragment, 'sf_image_options': sf_image_options, 'sf_image_summary': sf_image_summary, 'sf_ls_fit': sf_ls_fit, 'sf_mesh_options': sf_mesh_options, 'sf_mesh_quality': sf_mesh_quality, 'sf_powerlaw_fit': sf_powerlaw_fit, 'sf_powerlaw_options': sf_powerlaw_options, 'sf_progress': sf_progress, 'sf_sim_break': sf_sim_break, 'sf_sim_energy': sf_sim_energy, 'sf_sim_network': sf_sim_network, 'sf_sim_options': sf_sim_options}
+STRUCTS = {'sf_breakup_options': sf_breakup_options, 'sf_breakup_results': sf_breakup_results, 'sf_collapse_fit': sf_collapse_fit, 'sf_critical_exponents': sf_critical_exponents, 'sf_critical_fit': sf_critical_fit, 'sf_critical_options': sf_critical_options, 'sf_cutoff_fit': sf_cutoff_fit, 'sf_ensemble_critical_options': sf_ensemble_critical_options, 'sf_ensemble_options': sf_ensemble_options, 'sf_frags_options': sf_frags_options, 'sf_frags_summary': sf_frags_summary, 'sf_hist_options': sf_hist_options, 'sf_image_fragment': sf_image_fragment, 'sf_image_options': sf_image_options, 'sf_image_summary': sf_image_summary, 'sf_ls_fit': sf_ls_fit, 'sf_mesh_options': sf_mesh_options, 'sf_mesh_quality': sf_mesh_quality, 'sf_powerlaw_fit': sf_powerlaw_fit, 'sf_powerlaw_options': sf_powerlaw_options, 'sf_progress': sf_progress, 'sf_sim_break': sf_sim_break, 'sf_sim_energy': sf_sim_energy, 'sf_sim_network': sf_sim_network, 'sf_sim_options': sf_sim_options}
 
 # name: (restype, argtypes)
 PROTOS = {
@@ -493,6 +582,27 @@ PROTOS = {
     'sf_breakup_run': (c_int, [c_void_p]),
     'sf_clear_error': (None, []),
     'sf_critical_options_default': (c_int, [c_void_p, c_size_t]),
+    'sf_ensemble_add_arrays': (c_int, [c_void_p, c_double, c_uint64, c_size_t, c_void_p, c_void_p, c_void_p, c_void_p]),
+    'sf_ensemble_add_frags': (c_int, [c_void_p, c_double, c_uint64, c_void_p]),
+    'sf_ensemble_contains': (c_int, [c_void_p, c_double, c_uint64]),
+    'sf_ensemble_copy_controls': (c_int, [c_void_p, c_void_p, c_size_t, c_void_p]),
+    'sf_ensemble_copy_histogram': (c_int, [c_void_p, c_double, c_void_p, c_uint32, c_void_p, c_size_t, c_void_p]),
+    'sf_ensemble_copy_mass_vs_rg': (c_int, [c_void_p, c_double, c_void_p, c_uint32, c_void_p, c_size_t, c_void_p]),
+    'sf_ensemble_copy_order_parameters': (c_int, [c_void_p, c_void_p, c_size_t, c_void_p]),
+    'sf_ensemble_copy_realizations': (c_int, [c_void_p, c_void_p, c_void_p, c_size_t, c_void_p]),
+    'sf_ensemble_copy_shape_histogram': (c_int, [c_void_p, c_double, c_void_p, c_uint32, c_void_p, c_size_t, c_void_p]),
+    'sf_ensemble_copy_values': (c_int, [c_void_p, c_double, c_int32, c_uint32, c_void_p, c_size_t, c_void_p]),
+    'sf_ensemble_count': (c_size_t, [c_void_p]),
+    'sf_ensemble_create': (c_int, [c_void_p, c_void_p]),
+    'sf_ensemble_critical_options_default': (c_int, [c_void_p, c_size_t]),
+    'sf_ensemble_errmsg': (c_char_p, [c_void_p]),
+    'sf_ensemble_fit_alpha_shape': (c_int, [c_void_p, c_double, c_void_p, c_uint32, c_double, c_double, c_void_p]),
+    'sf_ensemble_fit_beta_shape': (c_int, [c_void_p, c_double, c_void_p, c_uint32, c_double, c_double, c_void_p]),
+    'sf_ensemble_fit_collapse': (c_int, [c_void_p, c_void_p, c_uint32, c_double, c_double, c_void_p, c_void_p, c_size_t, c_void_p]),
+    'sf_ensemble_fit_critical': (c_int, [c_void_p, c_void_p, c_void_p]),
+    'sf_ensemble_free': (None, [c_void_p]),
+    'sf_ensemble_merge': (c_int, [c_void_p, c_void_p]),
+    'sf_ensemble_options_default': (c_int, [c_void_p, c_size_t]),
     'sf_frags_broken_boundary': (c_void_p, [c_void_p, c_void_p]),
     'sf_frags_com': (c_void_p, [c_void_p, c_void_p]),
     'sf_frags_com_initial': (c_void_p, [c_void_p, c_void_p]),

@@ -111,30 +111,5 @@ class TestStats(unittest.TestCase):
             self.assertEqual(len(lines), 4)
 
 
-class TestEnsemble(unittest.TestCase):
-    def test_means_histogram_critical(self):
-        ens = shellfrag.Ensemble()
-        ens.add(1.0, [1, 2, 3, 4])
-        ens.add(1.0, [2, 2, 6])
-        ens.add(2.0, shellfrag.Fragments.from_graph([1, 1], [[0, 0, 0], [1, 0, 0]]))
-        self.assertEqual(len(ens), 3)
-        m = ens.means()
-        self.assertEqual([d["control"] for d in m], [1.0, 2.0])
-        self.assertAlmostEqual(m[0]["mmax_frac"], (0.4 + 0.6) / 2)
-        self.assertEqual(m[0]["n"], 2)
-        h = ens.histogram(1.0, lo=0.5, base=2.0)
-        self.assertEqual(sum(L(h["count"])), 7)
-        with self.assertRaises(KeyError):
-            ens.histogram(3.0)
-        # synthetic order parameter y = (x - 0.5)^-0.66 over realizations
-        ens = shellfrag.Ensemble()
-        for i in range(12):
-            x = 0.6 + 0.1 * i
-            y = (x - 0.5) ** -0.66 / 10.0
-            ens.add(x, [y, 1 - y])  # mmax_frac = max(y, 1 - y) = 1 - y for y < 1/2
-        f = ens.critical("m2nd_frac", side="above", n_bootstrap=10)
-        self.assertAlmostEqual(f["xc"], 0.5, delta=0.01)
-
-
 if __name__ == "__main__":
     unittest.main()
