@@ -150,7 +150,7 @@ int sf__mesh_points_validate(const double *xyz, size_t n, double radius, double 
     }
     /* Not all coplanar: the farthest point from point 0, then the farthest from that
      * line, span a plane; some point must lie off it by more than rounding. */
-    size_t a = 0, b = 0, c = 0;
+    size_t a = 0, b = 0;
     double best = 0;
     for (size_t k = 1; k < n; k++) {
         double d = dist2(xyz, xyz + 3 * k);
@@ -166,7 +166,7 @@ int sf__mesh_points_validate(const double *xyz, size_t n, double radius, double 
         double cr[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
                         u[0] * v[1] - u[1] * v[0]};
         double d = cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2];
-        if (d > best) best = d, c = k, nrm[0] = cr[0], nrm[1] = cr[1], nrm[2] = cr[2];
+        if (d > best) best = d, nrm[0] = cr[0], nrm[1] = cr[1], nrm[2] = cr[2];
     }
     double nn = sqrt(best);
     double off_max = 0;
@@ -178,7 +178,6 @@ int sf__mesh_points_validate(const double *xyz, size_t n, double radius, double 
             if (d > off_max) off_max = d;
         }
     }
-    (void)c;
     if (!(off_max > 1e-9 * radius))
         return sf__fail(NULL, SF_EINVAL,
                         "points are coplanar (largest distance from a common plane %g, need > "

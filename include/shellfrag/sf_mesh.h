@@ -102,10 +102,12 @@ SF_API const double *sf_mesh_spring_lengths(const sf_mesh_t *mesh, size_t *n_out
 /** Borrowed dual Voronoi edge lengths w [e]: the great-circle arc between the
  *  circumcentres of the two triangles adjacent to the spring. @since 0.1.0 */
 SF_API const double *sf_mesh_spring_dual_lengths(const sf_mesh_t *mesh, size_t *n_out);
-/** Borrowed spring -> the two adjacent triangles [e][2]. @since 0.1.0 */
+/** Borrowed spring -> the two adjacent triangles [e][2]: for spring (i, j), entry 0 is
+ *  the triangle whose winding contains i -> j (left of i -> j seen from outside), entry 1
+ *  the one containing j -> i. @since 0.1.0 */
 SF_API const uint32_t *sf_mesh_spring_triangles(const sf_mesh_t *mesh, size_t *n_out);
-/** Borrowed Voronoi cell areas [n] (exact spherical polygons; they sum to 4 pi R^2).
- *  @since 0.1.0 */
+/** Borrowed Voronoi cell areas [n] (exact spherical polygons on the sphere of radius R;
+ *  they sum to 4 pi R^2 up to rounding). @since 0.1.0 */
 SF_API const double *sf_mesh_node_areas(const sf_mesh_t *mesh, size_t *n_out);
 /** Borrowed flat triangle areas [t]. @since 0.1.0 */
 SF_API const double *sf_mesh_triangle_areas(const sf_mesh_t *mesh, size_t *n_out);
