@@ -109,12 +109,58 @@ typedef struct frag_key {
     uint32_t first, tmp;
 } frag_key;
 
-static int cmp_key(const void *pa, const void *pb)
+/* Sort key of a mass >= 0: the bits of a non-negative double grow with its value, so
+ * their complement orders by decreasing mass (-0 is mapped to +0). */
+static uint64_t mass_key(double m)
 {
-    const frag_key *a = pa, *b = pb;
-    if (a->mass > b->mass) return -1;
-    if (a->mass < b->mass) return 1;
-    return (a->first > b->first) - (a->first < b->first);
+    uint64_t b;
+    if (m == 0) m = 0.0;
+    memcpy(&b, &m, sizeof b);
+    return ~b;
+}
+
+/*
+ * Order the fragments by decreasing mass, ties by smallest node: a stable LSD radix sort
+ * (11-bit digits) on mass_key. The keys arrive in increasing first-node order, and a
+ * stable sort keeps that order among equal masses, so this is exactly the comparison
+ * order (mass desc, first asc) at O(k) instead of qsort's O(k log k) indirect calls.
+ * Digits on which all keys agree (most of the exponent bits) are skipped.
+ */
+static int sort_keys(frag_key *keys, size_t k)
+{
+    enum { BITS = 11, RADIX = 1 << BITS, PASSES = (64 + BITS - 1) / BITS };
+    if (k < 2) return SF_OK;
+    frag_key *tmp = malloc(k * sizeof *tmp);
+    size_t *count = calloc((size_t)PASSES * RADIX, sizeof *count);
+    if (!tmp || !count) {
+        free(tmp);
+        free(count);
+        return SF_ENOMEM;
+    }
+    for (size_t f = 0; f < k; f++) {
+        uint64_t key = mass_key(keys[f].mass);
+        for (int p = 0; p < PASSES; p++) count[(size_t)p * RADIX + ((key >> (p * BITS)) & (RADIX - 1))]++;
+    }
+    frag_key *src = keys, *dst = tmp;
+    for (int p = 0; p < PASSES; p++) {
+        size_t *c = count + (size_t)p * RADIX, sum = 0;
+        uint64_t digit0 = (mass_key(src[0].mass) >> (p * BITS)) & (RADIX - 1);
+        if (c[digit0] == k) continue; /* every key has this digit: nothing moves */
+        for (int d = 0; d < RADIX; d++) {
+            size_t t = c[d];
+            c[d] = sum;
+            sum += t;
+        }
+        for (size_t f = 0; f < k; f++)
+            dst[c[(mass_key(src[f].mass) >> (p * BITS)) & (RADIX - 1)]++] = src[f];
+        frag_key *t = src;
+        src = dst;
+        dst = t;
+    }
+    if (src != keys) memcpy(keys, src, k * sizeof *keys);
+    free(tmp);
+    free(count);
+    return SF_OK;
 }
 
 /* Centre of mass, gyration tensor, R_g and eigenvalues of one configuration. Zero-mass
@@ -213,7 +259,7 @@ int sf__frags_build(sf_frags_t **out, size_t n, const double *masses, const doub
     }
     fr->n_frags = k;
     /* Final order: keys sorted, then a permutation of the provisional labels. */
-    qsort(keys, k, sizeof *keys, cmp_key);
+    if (sort_keys(keys, k)) goto nomem;
     uint32_t *rank = parent; /* reuse: parent is no longer needed */
     for (size_t f = 0; f < k; f++) rank[keys[f].tmp] = (uint32_t)f;
 

@@ -358,6 +358,40 @@ START_TEST(mavg_with_dominant_largest)
 }
 END_TEST
 
+/* Order of many fragments with many equal masses (and zero masses): non-increasing
+ * mass, ties by increasing smallest node, whatever sort the library uses. */
+START_TEST(order_with_many_ties)
+{
+    enum { N = 20000 };
+    static double m[N], x[3 * N];
+    static uint32_t e[2 * N];
+    static uint8_t br[N];
+    uint64_t z = 12345;
+    for (size_t i = 0; i < N; i++) {
+        z = z * 6364136223846793005ULL + 1442695040888963407ULL;
+        m[i] = (double)((z >> 33) % 4) * 0.25; /* 0, 0.25, 0.5, 0.75 */
+        e[2 * i] = (uint32_t)i;
+        e[2 * i + 1] = (uint32_t)((i + 1) % N);
+        br[i] = ((z >> 20) % 3) == 0; /* a ring cut into many arcs */
+    }
+    m[0] = 1; /* total > 0 */
+    sf_frags_t *fr = NULL;
+    SF_ASSERT_OK(sf_frags_create_graph(&fr, N, m, x, NULL, NULL, N, e, br, NULL, NULL));
+    size_t k;
+    const double *mass = sf_frags_masses(fr, &k);
+    const uint32_t *first = sf_frags_first_nodes(fr, NULL);
+    ck_assert_uint_gt(k, 1000);
+    for (size_t f = 1; f < k; f++) {
+        ck_assert_msg(mass[f] <= mass[f - 1], "mass[%zu]=%g > mass[%zu]=%g", f, mass[f], f - 1,
+                      mass[f - 1]);
+        if (mass[f] == mass[f - 1])
+            ck_assert_msg(first[f] > first[f - 1], "tie at %zu: first %u after %u", f, first[f],
+                          first[f - 1]);
+    }
+    sf_frags_free(fr);
+}
+END_TEST
+
 Suite *sf_frags_suite(void);
 Suite *sf_frags_suite(void)
 {
@@ -372,6 +406,7 @@ Suite *sf_frags_suite(void)
     tcase_add_test(tc, bad_input);
     tcase_add_test(tc, mesh_fragments);
     tcase_add_test(tc, mavg_with_dominant_largest);
+    tcase_add_test(tc, order_with_many_ties);
     suite_add_tcase(s, tc);
     return s;
 }
