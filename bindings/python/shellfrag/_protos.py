@@ -708,6 +708,7 @@ PROTOS = {
     'sf_stats_fit_collapse': (c_int, [c_void_p, c_void_p, c_void_p, c_size_t, c_void_p, c_void_p, c_void_p]),
     'sf_stats_fit_critical': (c_int, [c_void_p, c_void_p, c_void_p, c_size_t, c_void_p, c_void_p]),
     'sf_stats_fit_cutoff': (c_int, [c_void_p, c_size_t, c_double, c_void_p]),
+    'sf_stats_fit_cutoff_discrete': (c_int, [c_void_p, c_size_t, c_double, c_void_p]),
     'sf_stats_fit_cutoff_ls': (c_int, [c_void_p, c_size_t, c_void_p, c_double, c_double, c_void_p]),
     'sf_stats_fit_loglog': (c_int, [c_void_p, c_void_p, c_void_p, c_size_t, c_double, c_double, c_void_p]),
     'sf_stats_fit_powerlaw': (c_int, [c_void_p, c_size_t, c_void_p, c_void_p]),

@@ -111,11 +111,13 @@ def fit_powerlaw(x, discrete=False, n_bootstrap=0, max_candidates=100, seed=1, x
     return options_dict(f)
 
 
-def fit_cutoff(x, xmin):
-    """MLE of p(m) ~ m^-tau exp(-m/m_star) over m >= xmin: tau, m_star, errors."""
+def fit_cutoff(x, xmin, discrete=False):
+    """MLE of p(m) ~ m^-tau exp(-m/m_star) over m >= xmin: tau, m_star, errors.
+    discrete=True: integer data (e.g. node counts), xmin an integer >= 1."""
     a, n = as_doubles(x)
     f = _result(_protos.sf_cutoff_fit)
-    check(lib.sf_stats_fit_cutoff(a, n, float(xmin), ctypes.byref(f)))
+    fn = lib.sf_stats_fit_cutoff_discrete if discrete else lib.sf_stats_fit_cutoff
+    check(fn(a, n, float(xmin), ctypes.byref(f)))
     return options_dict(f)
 
 

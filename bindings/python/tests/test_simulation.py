@@ -83,6 +83,34 @@ class TestSimulation(unittest.TestCase):
             s.set_progress(None)
             self.assertTrue(s.step(5))
 
+    def test_request_stop_from_callback_and_run_progress(self):
+        with two_nodes(stop_rule="tmax", t_max=50.0) as s:
+            def cb(p):
+                if p.step >= 40:
+                    s.request_stop()
+            self.assertFalse(s.run(progress=cb, every=20))
+            self.assertEqual(s.steps, 40)
+            s.set_progress(None)
+            self.assertTrue(s.run())
+            self.assertGreaterEqual(s.time, 50.0 - s.dt)
+
+    def test_output_files(self):
+        mesh = shellfrag.Mesh(n_points=60, seed=2)
+        with shellfrag.Simulation(mesh, v0=0.05) as s, tempfile.TemporaryDirectory() as d:
+            s.set_output(d, vtp_every=10, csv_every=5)
+            s.step(20)
+            s.set_output(None)
+            names = sorted(os.listdir(d))
+            self.assertIn("sim.pvd", names)
+            self.assertIn("series.csv", names)
+            f = s.fragments()
+            s.write_vtp(os.path.join(d, "frag.vtp"), labels=f.node_fragment)
+            f.write_csv(os.path.join(d, "frag.csv"))
+            with open(os.path.join(d, "frag.csv")) as fh:
+                self.assertEqual(len([l for l in fh if l[0].isdigit()]), len(f))
+            with self.assertRaises(shellfrag.InvalidArgument):
+                s.write_vtp(os.path.join(d, "bad.vtp"), labels=[0, 1])
+
     def test_checkpoint_continues_bitwise(self):
         mesh = shellfrag.Mesh(n_points=150, seed=4)
         with shellfrag.Simulation(mesh, v0=0.08, seed=2) as a, tempfile.TemporaryDirectory() as d:

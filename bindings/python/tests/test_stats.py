@@ -66,6 +66,15 @@ class TestStats(unittest.TestCase):
         f = stats.fit_cutoff(x, 1.0)
         self.assertLess(abs(f["tau"] - 1.5), 4 * f["tau_err"] + 0.02)
         self.assertLess(abs(f["m_star"] - 50.0), 4 * f["m_star_err"] + 2.0)
+        # integer data p(k) ~ k^-1.5 exp(-k/50), k >= 1, drawn exactly from the weights
+        ks = list(range(1, 3000))
+        ints = [float(k) for k in random.Random(5).choices(ks, [k ** -1.5 * math.exp(-k / 50.0) for k in ks],
+                                                             k=20000)]
+        d = stats.fit_cutoff(ints, 1, discrete=True)
+        self.assertLess(abs(d["tau"] - 1.5), 4 * d["tau_err"] + 0.01)
+        self.assertLess(abs(d["m_star"] - 50.0), 4 * d["m_star_err"] + 1.0)
+        with self.assertRaises(shellfrag.InvalidArgument):
+            stats.fit_cutoff([1.5] * 20, 1, discrete=True)
 
     def test_critical_point(self):
         xc = 0.3
