@@ -11,7 +11,9 @@
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <fcntl.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "sf_mesh_internal.h"
@@ -76,14 +78,30 @@ static size_t payload_bytes(size_t n)
 
 typedef int (*write_fn)(FILE *f, const void *ctx);
 
+/* The temporary file is opened with mode 0666 so that the process umask applies as for
+ * any new file (mkstemp would force 0600). Its name carries the pid, the clock and a
+ * counter; O_EXCL makes a clash retry rather than overwrite. */
+static int open_temp(const char *path, char *tmp, size_t cap)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    uint64_t salt = sf__mix64((uint64_t)ts.tv_sec * 1000000000ULL + (uint64_t)ts.tv_nsec) ^
+                    (uint64_t)(uintptr_t)tmp;
+    for (unsigned k = 0; k < 100; k++) {
+        snprintf(tmp, cap, "%s.tmp.%ld.%08llx", path, (long)getpid(),
+                 (unsigned long long)(sf__mix64(salt + k) & 0xffffffffULL));
+        int fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+        if (fd >= 0 || errno != EEXIST) return fd;
+    }
+    return -1;
+}
+
 static int write_atomic(const char *path, write_fn fn, const void *ctx, const char *what)
 {
-    size_t len = strlen(path);
-    char *tmp = malloc(len + 16);
+    size_t cap = strlen(path) + 48;
+    char *tmp = malloc(cap);
     if (!tmp) return sf__fail(NULL, SF_ENOMEM, "%s: no memory for the file name", what);
-    memcpy(tmp, path, len);
-    memcpy(tmp + len, ".tmp.XXXXXX", 12);
-    int fd = mkstemp(tmp);
+    int fd = open_temp(path, tmp, cap);
     if (fd < 0) {
         int e = errno;
         free(tmp);

@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "sf_test.h"
 
@@ -744,7 +745,12 @@ START_TEST(vtp_written_atomically)
 {
     sf_mesh_t *m = make_mesh(300, SF_PLACEMENT_MINDIST, 0.5, 1.0, 19);
     const char *path = tmp_path("mesh.vtp");
+    mode_t old_mask = umask(022);
     SF_ASSERT_OK(sf_mesh_write_vtp(m, path));
+    umask(old_mask);
+    struct stat st;
+    ck_assert_int_eq(stat(path, &st), 0);
+    ck_assert_uint_eq(st.st_mode & 0777, 0644); /* like any new file, not mkstemp's 0600 */
     size_t size;
     char *t = (char *)read_all(path, &size);
     ck_assert(strncmp(t, "<?xml", 5) == 0);
