@@ -4,6 +4,7 @@ P0 and the impact energy E0, with insets against the distance to the critical po
 by the paper's method (x_c that makes the log-log plot straightest, sf_stats_fit_critical).
 Reads the sweep written by sweep.py."""
 import json
+import math
 import os
 
 from matplotlib.ticker import NullFormatter
@@ -62,11 +63,17 @@ def panel(ax, means, xc, key, label, loading, symbol, second=None):
         if pts:
             ins.loglog([p[0] for p in pts], [p[1] for p in pts], mark, ms=3,
                        label="above" if side > 0 else "below")
+    above = [(abs(d["control"] - xc), d[key]) for d in means if d["control"] > xc and d[key] > 0]
+    if len(above) >= 3:  # the power law above x_c, fitted on the distances shown
+        f = shellfrag.stats.fit_loglog([q[0] for q in above], [q[1] for q in above])
+        xs = [min(q[0] for q in above), max(q[0] for q in above)]
+        ins.loglog(xs, [math.exp(f["intercept"]) * v ** f["slope"] for v in xs], "k-", lw=0.7)
+        ins.text(0.95, 0.88, "slope %.2f" % f["slope"], transform=ins.transAxes, fontsize=6, ha="right")
     ins.set_xlabel(r"$|%s - %s_c|$" % (symbol.strip("$"), symbol.strip("$")[0]), fontsize=6)
     ins.tick_params(labelsize=5)
     ins.xaxis.set_minor_formatter(NullFormatter())
     if loading == "impact":
-        ins.legend(fontsize=5)
+        ins.legend(fontsize=5, loc="lower left")
 
 
 def main():
