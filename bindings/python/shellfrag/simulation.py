@@ -1,6 +1,7 @@
 """The force-and-break integrator (sf_sim): impact, pressure and wall loading of a shell."""
 import collections
 import ctypes
+import weakref
 
 from . import _protos
 from ._arrays import as_doubles, to_c_array, view
@@ -123,13 +124,17 @@ class Simulation(Handle):
             self._progress_fn = None
             return
 
+        owner = weakref.ref(self)  # no cycle: del sim frees it at once, callback or not
+
         def trampoline(p, _user):
             try:
                 pr = ctypes.cast(p, ctypes.POINTER(_protos.sf_progress)).contents
                 return 1 if callback(Progress(pr.step, pr.step_total, pr.broken, pr.time,
                                               pr.time_end, pr.fraction, pr.energy_kinetic)) else 0
             except BaseException as e:  # never let an exception unwind through C
-                self._progress_exc = e
+                sim = owner()
+                if sim is not None:
+                    sim._progress_exc = e
                 return 1
 
         fn = _protos.sf_progress_fn(trampoline)

@@ -83,6 +83,15 @@ class TestSimulation(unittest.TestCase):
             s.set_progress(None)
             self.assertTrue(s.step(5))
 
+    def test_freed_on_del_with_a_callback(self):
+        import weakref
+        s = two_nodes()
+        s.set_progress(lambda p: False, every=1)
+        s.step(3)
+        r = weakref.ref(s)
+        del s  # no reference cycle through the callback: freed without the collector
+        self.assertIsNone(r())
+
     def test_request_stop_from_callback_and_run_progress(self):
         with two_nodes(stop_rule="tmax", t_max=50.0) as s:
             def cb(p):
