@@ -3,6 +3,7 @@
  * order-parameter means and standard errors per control value, pooled per-fragment
  * values, F(m), f(S), <m> against R_g, and the shape exponents.
  */
+#include <stdio.h>
 #include <stdlib.h>
 
 #include "sf_ensemble_internal.h"
@@ -69,6 +70,30 @@ int sf_ensemble_copy_order_parameters(const sf_ensemble_t *ens, double *buf, siz
     memcpy(buf, rows, g * SF_ENS_NCOL * sizeof *rows);
     free(rows);
     return SF_OK;
+}
+
+int sf_ensemble_write_csv(const sf_ensemble_t *ens, const char *path)
+{
+    if (!ens || !path)
+        return sf__fail(NULL, SF_EINVAL, "sf_ensemble_write_csv: %s is NULL",
+                        ens ? "path" : "ensemble");
+    if (ens->n == 0) return sf__fail(NULL, SF_ESTATE, "the ensemble is empty");
+    double *rows;
+    size_t g;
+    int rc = sf__ens_order_rows(ens, &rows, &g);
+    if (rc) return rc;
+    char comment[160];
+    snprintf(comment, sizeof comment,
+             "libshellfrag %s ensemble: %zu realizations at %zu control values; <M> %s the "
+             "largest fragment", sf_version_string(), ens->n, g,
+             ens->opts.include_largest ? "includes" : "excludes");
+    rc = sf_stats_write_csv(path, comment,
+                            "control,n,mmax,mmax_err,m2nd,m2nd_err,n_fragments,n_fragments_err,"
+                            "n_dust,n_dust_err,mavg,mavg_err,mavg_all,mavg_all_err,dust_frac,"
+                            "dust_frac_err,m_tot,m_tot_err",
+                            rows, g, SF_ENS_NCOL);
+    free(rows);
+    return rc;
 }
 
 static const char *value_name(int32_t which)

@@ -72,6 +72,19 @@ START_TEST(order_parameters_exact)
     ck_assert_double_eq_tol(rr[SF_ENS_REAL_NCOL + SF_ENS_REAL_MMAX], 0.7, 1e-15);
     SF_ASSERT_OK(sf_ensemble_copy_controls(e, ctl, 2, &n));
     ck_assert(n == 2 && ctl[0] == 0.5 && ctl[1] == 1.0);
+    /* CSV: comment, header, one row per control value */
+    char path[512], l1[512], l2[512], l3[512];
+    snprintf(path, sizeof path, "%s/ensemble.csv", sf_test_tmpdir());
+    SF_ASSERT_OK(sf_ensemble_write_csv(e, path));
+    FILE *f = fopen(path, "r");
+    ck_assert_ptr_nonnull(f);
+    ck_assert_ptr_nonnull(fgets(l1, sizeof l1, f));
+    ck_assert_ptr_nonnull(fgets(l2, sizeof l2, f));
+    ck_assert_ptr_nonnull(fgets(l3, sizeof l3, f));
+    fclose(f);
+    ck_assert(l1[0] == '#');
+    ck_assert_ptr_nonnull(strstr(l2, "control,n,mmax,mmax_err,"));
+    ck_assert(strncmp(l3, "0.5,1,", 6) == 0);
     sf_ensemble_free(e);
 
     /* include_largest: <M> = M2/M1 over all fragments */

@@ -181,6 +181,16 @@ SF_API SF_NODISCARD int sf_ensemble_copy_order_parameters(const sf_ensemble_t *e
                                                           double *buf, size_t cap,
                                                           size_t *n_out);
 
+/** Write the order-parameter table (sf_ensemble_copy_order_parameters()) as CSV: a '#'
+ *  comment line, the header line
+ *  control,n,mmax,mmax_err,m2nd,m2nd_err,n_fragments,n_fragments_err,n_dust,n_dust_err,
+ *  mavg,mavg_err,mavg_all,mavg_all_err,dust_frac,dust_frac_err,m_tot,m_tot_err
+ *  and one row per control value (17 significant digits). Temporary file then rename: a
+ *  failure leaves @p path as it was.
+ *  @return SF_OK, SF_EINVAL (NULL), SF_ESTATE (empty ensemble), SF_ENOMEM or SF_EIO.
+ *  @since 0.1.0 */
+SF_API SF_NODISCARD int sf_ensemble_write_csv(const sf_ensemble_t *ens, const char *path);
+
 /** Per-fragment quantities (sf_ensemble_copy_values). */
 enum sf_ensemble_value {
     SF_ENS_VALUE_MASS = 0,  /**< fragment mass */
