@@ -1,0 +1,246 @@
+/* Sweep definitions: options, the value list, seed derivation, the configuration hash
+ * and job numbering (sf_sweep.h). */
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "sf_sweep_internal.h"
+
+_Static_assert(sizeof(sf_sweep_options) == 48, "ABI: sf_sweep_options layout of 0.1.0");
+_Static_assert(sizeof(sf_sweep_record) == 104, "ABI: sf_sweep_record layout of 0.1.0");
+_Static_assert(sizeof(sf_sweep_counts) == 64, "ABI: sf_sweep_counts layout of 0.1.0");
+_Static_assert(sizeof(sf_sweep_summary) == 128, "ABI: sf_sweep_summary layout of 0.1.0");
+
+static const sf_sweep_options sweep_defaults = {
+    .struct_size = sizeof(sf_sweep_options),
+    .load = SF_SWEEP_IMPACT,
+    .n_nodes = 2000,
+    .n_realizations = 10,
+    .base_seed = 1,
+    .radius = 1.0,
+    .dust_max_nodes = 1,
+    .n_bootstrap = 200,
+    .hist_base = 2.0,
+};
+
+int sf_sweep_options_default(sf_sweep_options *opts, size_t struct_size)
+{
+    return sf__options_default(opts, struct_size, sizeof(sf_sweep_options),
+                               sizeof(sf_sweep_options), &sweep_defaults, "sf_sweep_options");
+}
+
+uint64_t sf_sweep_seed(uint64_t base_seed, uint32_t k, uint32_t r)
+{
+    /* (k, r) -> one 64-bit word is injective, mix64 is a bijection and so is the xor with
+     * a constant: distinct jobs of one sweep always get distinct seeds. */
+    uint64_t s = sf__mix64(sf__mix64(base_seed) ^ sf__mix64(((uint64_t)r << 32) | k));
+    return s ? s : 1; /* gsl's mt19937 maps seed 0 to its default seed */
+}
+
+uint64_t sf__fnv1a(uint64_t h, const void *data, size_t n)
+{
+    const unsigned char *p = data;
+    for (size_t i = 0; i < n; i++) {
+        h ^= p[i];
+        h *= 0x100000001b3ULL;
+    }
+    return h;
+}
+
+static uint64_t hash_u64(uint64_t h, uint64_t v) { return sf__fnv1a(h, &v, sizeof v); }
+static uint64_t hash_f64(uint64_t h, double v) { return sf__fnv1a(h, &v, sizeof v); }
+
+/* Every model option except those set per job (seed, the swept field) and threads
+ * (results do not depend on it), so that results of one configuration are recognised. */
+static uint64_t config_hash(const sf_sweep_options *o, const sf_sim_options *sim)
+{
+    sf_sim_options c = *sim;
+    c.threads = 0;
+    c.seed = 0;
+    if (o->load == SF_SWEEP_IMPACT) c.v0 = 0;
+    else c.p0 = 0;
+    static const char tag[] = "libshellfrag sweep configuration 1";
+    uint64_t h = sf__fnv1a(SF__FNV_OFFSET, tag, sizeof tag);
+    h = sf__fnv1a(h, &c, sizeof c);
+    h = hash_u64(h, (uint64_t)(uint32_t)o->load);
+    h = hash_u64(h, o->n_nodes);
+    h = hash_f64(h, o->radius);
+    h = hash_u64(h, o->base_seed);
+    return sf__mix64(h);
+}
+
+uint64_t sf__sweep_job_key(const sf_sweep_t *sw, uint32_t k, uint32_t r)
+{
+    uint64_t h = hash_u64(SF__FNV_OFFSET, sw->hash);
+    h = hash_f64(h, sw->values[k]);
+    h = hash_u64(h, ((uint64_t)r << 32) | k);
+    h = hash_u64(h, sf_sweep_seed(sw->opts.base_seed, k, r));
+    return sf__mix64(h);
+}
+
+static int check_options(const sf_sweep_options *o)
+{
+    const char *w = "sf_sweep_create";
+    if (o->load != SF_SWEEP_IMPACT && o->load != SF_SWEEP_PRESSURE)
+        return sf__fail(NULL, SF_EINVAL, "%s: load=%d, need 0 (impact) or 1 (pressure)", w,
+                        (int)o->load);
+    if (o->n_nodes < 4)
+        return sf__fail(NULL, SF_EINVAL, "%s: n_nodes=%u, need >= 4", w, o->n_nodes);
+    if (o->n_realizations < 1)
+        return sf__fail(NULL, SF_EINVAL, "%s: n_realizations=0, need >= 1", w);
+    if (!sf__finite(o->radius) || o->radius <= 0)
+        return sf__fail(NULL, SF_EINVAL, "%s: radius=%g, need finite > 0", w, o->radius);
+    if (o->dust_max_nodes < 1)
+        return sf__fail(NULL, SF_EINVAL, "%s: dust_max_nodes=0, need >= 1", w);
+    if (o->n_bootstrap < 1)
+        return sf__fail(NULL, SF_EINVAL, "%s: n_bootstrap=0, need >= 1", w);
+    if (!sf__finite(o->hist_base) || o->hist_base <= 1)
+        return sf__fail(NULL, SF_EINVAL, "%s: hist_base=%g, need finite > 1", w, o->hist_base);
+    return SF_OK;
+}
+
+static int check_values(const double *v, size_t n)
+{
+    if (!v) return sf__fail(NULL, SF_EINVAL, "sf_sweep_create: values is NULL");
+    if (n == 0 || n > 0xffffffffu)
+        return sf__fail(NULL, SF_EINVAL, "sf_sweep_create: n_values=%zu, need 1..4294967295", n);
+    for (size_t i = 0; i < n; i++) {
+        if (!sf__finite(v[i]) || v[i] < 0)
+            return sf__fail(NULL, SF_EINVAL, "sf_sweep_create: values[%zu]=%g, need finite >= 0",
+                            i, v[i]);
+        for (size_t j = 0; j < i; j++)
+            if (v[j] == v[i])
+                return sf__fail(NULL, SF_EINVAL,
+                                "sf_sweep_create: values[%zu]=%g repeats values[%zu]", i, v[i],
+                                j);
+    }
+    return SF_OK;
+}
+
+/* The model options are checked by building a simulation on a small mesh now, so that a
+ * bad option fails here rather than in every job. dt is left automatic in the probe: its
+ * stability limit depends on the mesh size. */
+static int probe_model(const sf_sweep_options *o, const sf_sim_options *sim, double vmax)
+{
+    sf_mesh_options mo;
+    int rc = SF_MESH_OPTIONS_DEFAULT(&mo);
+    if (rc) return rc;
+    mo.n_points = 32;
+    mo.radius = o->radius;
+    sf_mesh_t *mesh = NULL;
+    rc = sf_mesh_create(&mesh, &mo);
+    if (rc) return rc;
+    sf_sim_options so = *sim;
+    so.dt = 0;
+    so.threads = 1;
+    if (o->load == SF_SWEEP_IMPACT) so.v0 = vmax;
+    else so.p0 = vmax;
+    sf_sim_t *s = NULL;
+    rc = sf_sim_create(&s, mesh, &so);
+    sf_sim_free(s);
+    sf_mesh_free(mesh);
+    return rc;
+}
+
+int sf_sweep_create(sf_sweep_t **out, const sf_sweep_options *opts, const sf_sim_options *sim,
+                    const double *values, size_t n_values)
+{
+    if (!out) return sf__fail(NULL, SF_EINVAL, "sf_sweep_create: out is NULL");
+    *out = NULL;
+    sf_sweep_options o;
+    int rc = sf__options_load(&o, opts, sizeof o, sizeof o, &sweep_defaults, "sf_sweep_options");
+    if (rc) return rc;
+    sf_sim_options sdef, s;
+    rc = SF_SIM_OPTIONS_DEFAULT(&sdef);
+    if (rc) return rc;
+    rc = sf__options_load(&s, sim, sizeof s, sizeof s, &sdef, "sf_sim_options");
+    if (rc) return rc;
+    if ((rc = check_options(&o)) || (rc = check_values(values, n_values))) return rc;
+    if (n_values > SIZE_MAX / o.n_realizations)
+        return sf__fail(NULL, SF_EINVAL, "sf_sweep_create: %zu values x %u realizations "
+                        "overflow the job count", n_values, o.n_realizations);
+    double vmax = 0;
+    for (size_t i = 0; i < n_values; i++) vmax = values[i] > vmax ? values[i] : vmax;
+    if ((rc = probe_model(&o, &s, vmax))) return rc;
+
+    sf_sweep_t *sw = calloc(1, sizeof *sw);
+    double *v = malloc(2 * n_values * sizeof *v);
+    if (!sw || !v) {
+        free(sw);
+        free(v);
+        return sf__fail(NULL, SF_ENOMEM, "sf_sweep_create: no memory for %zu values", n_values);
+    }
+    sw->opts = o;
+    sw->sim = s;
+    sw->n_values = n_values;
+    sw->values = v;
+    sw->controls = v + n_values;
+    /* E0 = M v0^2 / 2 with the nominal mass M = 4 pi R^2 rho h of the shell. */
+    double mass = 4.0 * M_PI * o.radius * o.radius * s.density * s.thickness;
+    for (size_t i = 0; i < n_values; i++) {
+        v[i] = values[i];
+        sw->controls[i] =
+            o.load == SF_SWEEP_IMPACT ? 0.5 * mass * values[i] * values[i] : values[i];
+    }
+    for (size_t i = 0; i < n_values; i++)
+        for (size_t j = 0; j < i; j++)
+            if (sw->controls[i] == sw->controls[j]) {
+                sf_sweep_free(sw);
+                return sf__fail(NULL, SF_EINVAL,
+                                "sf_sweep_create: values[%zu] and values[%zu] give the same "
+                                "control %g",
+                                j, i, sw->controls[i]);
+            }
+    sw->hash = config_hash(&o, &s);
+    *out = sw;
+    return SF_OK;
+}
+
+void sf_sweep_free(sf_sweep_t *sw)
+{
+    if (!sw) return;
+    free(sw->values);
+    free(sw);
+}
+
+uint64_t sf_sweep_hash(const sf_sweep_t *sw) { return sw ? sw->hash : 0; }
+
+size_t sf_sweep_n_values(const sf_sweep_t *sw) { return sw ? sw->n_values : 0; }
+
+size_t sf_sweep_n_jobs(const sf_sweep_t *sw)
+{
+    return sw ? sw->n_values * (size_t)sw->opts.n_realizations : 0;
+}
+
+double sf_sweep_value(const sf_sweep_t *sw, size_t k)
+{
+    return sw && k < sw->n_values ? sw->values[k] : NAN;
+}
+
+double sf_sweep_control(const sf_sweep_t *sw, size_t k)
+{
+    return sw && k < sw->n_values ? sw->controls[k] : NAN;
+}
+
+int sf_sweep_job(const sf_sweep_t *sw, size_t job, uint32_t *k, uint32_t *r)
+{
+    if (!sw || !k || !r)
+        return sf__fail(NULL, SF_EINVAL, "sf_sweep_job: %s is NULL", !sw ? "sw" : !k ? "k" : "r");
+    if (job >= sf_sweep_n_jobs(sw))
+        return sf__fail(NULL, SF_ERANGE, "sf_sweep_job: job=%zu, need < %zu", job,
+                        sf_sweep_n_jobs(sw));
+    *k = (uint32_t)(job % sw->n_values);
+    *r = (uint32_t)(job / sw->n_values);
+    return SF_OK;
+}
+
+int sf_sweep_result_name(uint32_t k, uint32_t r, char *buf, size_t cap, size_t *n_out)
+{
+    if (!n_out) return sf__fail(NULL, SF_EINVAL, "sf_sweep_result_name: n_out is NULL");
+    char tmp[64];
+    int n = snprintf(tmp, sizeof tmp, "res_v%04u_r%04u.sfr", k, r);
+    *n_out = (size_t)n;
+    if (!buf || cap <= (size_t)n)
+        return sf__fail(NULL, SF_ERANGE, "sf_sweep_result_name: cap=%zu, need >= %d", cap, n + 1);
+    memcpy(buf, tmp, (size_t)n + 1);
+    return SF_OK;
+}
