@@ -286,9 +286,11 @@ typedef struct sf_critical_exponents {
     int32_t side;           /**< as fitted (enum sf_critical_side) */
     uint32_t n_points;      /**< control values in the window (M_max series) */
     uint32_t n_points_mavg; /**< of them with <M> > 0 (the <M> series) */
-    uint32_t weighted;      /**< 1: fits weighted by the standard errors (every point had
-                                 >= 2 realizations and an error > 0); 0: unweighted,
-                                 bootstrap by resampling points */
+    uint32_t weighted;      /**< 1: the M_max fit was weighted by the standard errors
+                                 (every point had >= 2 realizations and an error > 0;
+                                 parametric bootstrap); 0: unweighted, bootstrap by
+                                 resampling points. The <M> fit follows the same rule
+                                 on its own points. */
     int32_t mavg_status;    /**< SF_OK, or the error code of the <M> fit (then its fields
                                  are 0; the message is in sf_last_error()) */
     uint32_t n_bootstrap;   /**< successful bootstrap replicates of the M_max fit */
