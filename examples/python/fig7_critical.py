@@ -34,7 +34,7 @@ def critical_point(means, loading):
             f = shellfrag.stats.fit_critical([p[0] for p in pts], [p[1] for p in pts], side="both",
                                              n_bootstrap=50, xc_lo=lo, xc_hi=hi)
         else:
-            intact = [d["control"] for d in means if d["mmax_frac"] > 0.99]
+            intact = [d["control"] for d in means if d["mmax_frac"] > 0.9]  # (nearly) whole shells
             lo = max(intact) if intact else 0.5 * xs[0]
             pts = [(d["control"], d["mmax_frac"]) for d in means if d["control"] > lo]
             f = shellfrag.stats.fit_critical([p[0] for p in pts], [p[1] for p in pts], side="above",

@@ -12,6 +12,10 @@ from fig7_critical import critical_point, ensemble
 def row(ax1, ax2, ens, loading, data):
     means = ens.means()
     xc, _ = critical_point(means, loading)
+    # collapse the curves past the maximum of <M> (in a finite system the transition is
+    # smeared over x_c .. the maximum; the scaling form holds beyond it)
+    mavgs = [d["mavg"] for d in means]
+    x_from = max(xc, means[mavgs.index(max(mavgs))]["control"])
     curves, mavg, colours = [], [], []
     cmap = plt.get_cmap("viridis")
     name = "E0" if loading == "impact" else "P0"
@@ -24,7 +28,7 @@ def row(ax1, ax2, ens, loading, data):
         colour = cmap(i / max(1, len(means) - 1))
         ax1.loglog(m, F, "o-", ms=3, lw=0.8, color=colour,
                    label="%s = %.3g%s" % (name, d["control"], "" if d["control"] > xc else " (< x_c)"))
-        if d["control"] > xc and d["mavg"] > 0:
+        if d["control"] >= x_from and d["mavg"] > 0:
             curves.append((m, F))
             mavg.append(d["mavg"])
             colours.append(colour)
@@ -36,8 +40,8 @@ def row(ax1, ax2, ens, loading, data):
         fit = shellfrag.stats.fit_collapse(curves, mavg)
         for (xs, ys), colour in zip(fit["scaled"], colours):
             ax2.loglog(list(xs), list(ys), "o-", ms=3, lw=0.8, color=colour)
-        ax2.set_title(r"%s, collapse above $%s_c$: $\delta$ = %.2f $\pm$ %.2f" % (
-            loading, name[0], fit["delta"], fit["delta_err"]), fontsize=9)
+        ax2.set_title(r"%s, collapse for $%s_0 \geq$ %.3g: $\delta$ = %.2f $\pm$ %.2f" % (
+            loading, name[0], x_from, fit["delta"], fit["delta_err"]), fontsize=9)
         print("%s: delta_collapse = %.3f +- %.3f over %d curves" % (loading, fit["delta"], fit["delta_err"],
                                                                    len(curves)))
     else:

@@ -4,8 +4,8 @@
 For each control value (impact energy E0 = M v0^2 / 2, or internal pressure P0) and each
 realization (mesh and threshold seeds), one simulation runs until relaxed; its fragments'
 order parameters and masses go to a JSON file that fig7_critical.py and fig8_collapse.py read.
-The small default (N = 1500, 3 realizations, 10 values per loading, three breathing periods)
-takes a few minutes on two cores; --paper runs N = 23000 with 20 realizations."""
+The small default (N = 3000, 5 realizations, 12 values per loading, three breathing periods)
+takes under a minute on two idle cores (a few minutes on a busy machine); --paper runs N = 23000 with 20 realizations."""
 import json
 import math
 import os
@@ -36,9 +36,9 @@ def main():
     p = parser(__doc__)
     p.add_argument("--data", default=os.path.join("build", "figures", "sweep.json"),
                    help="JSON output (default build/figures/sweep.json)")
-    p.add_argument("--nodes", type=int, default=1500)
-    p.add_argument("--realizations", type=int, default=3)
-    p.add_argument("--values", type=int, default=10, help="control values per loading")
+    p.add_argument("--nodes", type=int, default=3000)
+    p.add_argument("--realizations", type=int, default=5)
+    p.add_argument("--values", type=int, default=12, help="control values per loading")
     p.add_argument("--periods", type=float, default=3.0, help="t_max in breathing periods")
     a = p.parse_args()
     if a.paper:
