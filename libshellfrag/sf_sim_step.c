@@ -459,22 +459,26 @@ static void one_step(sf_sim_t *s)
     const int fused = s->fused_ok && !(s->opt.gamma > 0) && !(s->kwall > 0);
     const double hkick = fused ? 0.5 * s->dt : 0.0;
     const int T = s->nthreads;
+    /* the drift does not read the clock: advance it first, outside the threads */
+    s->steps++;
+    s->t = (double)s->steps * s->dt;
+    /* Few synchronisation points per step: fork, one barrier, join when the kick is
+     * fused (the breaks are then applied after the join); otherwise one more barrier and
+     * a single-threaded section for hinges, pressure and breaks. */
 #pragma omp parallel num_threads(T) if (T > 1)
     {
         int b = omp_get_thread_num();
         block_drift(s, b);
 #pragma omp barrier
-#pragma omp single
-        {
-            s->t = (double)(s->steps + 1) * s->dt;
-            s->steps++;
-        }
         block_forces(s, b, hkick);
+        if (!fused) {
 #pragma omp barrier
 #pragma omp single
-        serial_forces(s, 1);
-        if (!fused) block_kick(s, b);
+            serial_forces(s, 1);
+            block_kick(s, b);
+        }
     }
+    if (fused) serial_forces(s, 1);
     sf__sim_unload_fresh(s);
 }
 

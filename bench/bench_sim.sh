@@ -1,0 +1,71 @@
+#!/bin/sh
+# The integrator against LAMMPS (perf-anchors 2: quartic bonds, one type per spring,
+# scaled geometry, special_bonds 1 1 1, pair_style zero, fix nve) on the same network
+# exported from our mesh, radial impact, same steps, undamped (zeta = 0, like fix nve).
+# Prints ns per spring per step (initial springs) for N = 23,000 and 1,000,000, intact
+# (v0 = 0.005) and fragmenting, ours with 1 and 2 threads, LAMMPS 1 MPI rank (2 ranks at
+# 23k when mpirun exists), the ratios, and our memory beyond the mesh per node.
+# Targets (1 thread): <= 2.5 ns at 23k, <= 5 ns at 1M; 2 threads >= 1.8x one; <= 500 B/node.
+# The machine is shared: read the numbers as noisy (the load average is printed).
+# SIM_BENCH_BIG=0 skips the 1M case.
+set -e
+B=${B:-build}
+EXP=$B/bench/sim_export
+IMP=$B/bin/sf-impact
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+field() { sed -n "s/.*\"$2\":\([^,}]*\).*/\1/p" "$1"; }
+have_lmp=0; command -v lmp >/dev/null 2>&1 && have_lmp=1
+have_mpi=0; command -v mpirun >/dev/null 2>&1 && have_mpi=1
+
+lammps() { # data steps dt skin ranks -> ns per bond per step, peak RSS MB
+    pre=""; [ "$5" = 2 ] && pre="mpirun --allow-run-as-root --bind-to core -np 2"
+    /usr/bin/time -v $pre lmp -in bench/sim_lammps.in -log none -screen "$T/lmp.out" \
+        -var data "$1" -var steps "$2" -var dt "$3" -var skin "$4" > /dev/null 2> "$T/lmp.time" || return 1
+    loop=$(sed -n 's/^Loop time of \([0-9.e+-]*\) .*/\1/p' "$T/lmp.out")
+    off=$(sed -n 's/.* \([0-9]*\) turned off.*/\1/p' "$T/lmp.out")
+    rss=$(sed -n 's/.*Maximum resident set size (kbytes): \([0-9]*\).*/\1/p' "$T/lmp.time")
+    echo "$loop $off $rss"
+}
+
+printf "sim bench; load average %s on this shared machine\n" "$(cut -d' ' -f1 /proc/loadavg)"
+printf "%-9s %-7s %6s %9s %9s %9s %9s %8s %8s %8s %9s %9s\n" N case steps "ours 1t" "ours 2t" \
+    "2t/1t" "LAMMPS1" "LMP/ours" "LAMMPS2" "broken" "B/node" "LMP B/nd"
+for N in 23000 1000000; do
+    if [ "$N" = 1000000 ] && [ "${SIM_BENCH_BIG:-1}" = 0 ]; then continue; fi
+    if [ "$N" = 23000 ]; then K=2000; else K=200; fi
+    for c in intact frag; do
+        v0=0.005
+        # fragmenting: 23k breaks after ~0.6 time units; 1M's 200 steps only reach
+        # t = 0.06, so a larger v0 makes springs break within the run
+        if [ "$c" = frag ]; then if [ "$N" = 23000 ]; then v0=0.05; else v0=0.5; fi; fi
+        $IMP --nodes $N --seed 1 --v0 $v0 --zeta 0 --steps $K --threads 1 --progress 100000 2>/dev/null > "$T/o1"
+        $IMP --nodes $N --seed 1 --v0 $v0 --zeta 0 --steps $K --threads 2 --progress 100000 2>/dev/null > "$T/o2"
+        o1=$(field "$T/o1" ns_per_spring_step); o2=$(field "$T/o2" ns_per_spring_step)
+        br=$(field "$T/o1" broken); mem=$(field "$T/o1" mem_bytes_per_node)
+        l1="-"; l2="-"; lrss="-"
+        if [ $have_lmp = 1 ]; then
+            # quartic softens to zero tangent stiffness at eps_c/3: with our eps_c = 0.02 the
+            # "intact" LAMMPS run would break, so LAMMPS gets eps_c = 0.03 (perf-anchors 2.1)
+            $EXP $N 1 0.03 $v0 "$T/net.data" > "$T/exp"
+            dt=$(field "$T/exp" dt); skin=$(field "$T/exp" skin); ne=$(field "$T/exp" springs)
+            if r=$(lammps "$T/net.data" $K $dt $skin 1); then
+                set -- $r
+                l1=$(awk -v l=$1 -v k=$K -v e=$ne 'BEGIN{printf "%.3g", 1e9*l/(k*e)}')
+                lrss=$(awk -v r=$3 -v n=$N 'BEGIN{printf "%.0f", r*1024/n}')
+                br="$br/$2"
+            fi
+            if [ $have_mpi = 1 ] && [ "$N" = 23000 ] && r=$(lammps "$T/net.data" $K $dt $skin 2); then
+                set -- $r
+                l2=$(awk -v l=$1 -v k=$K -v e=$ne 'BEGIN{printf "%.3g", 1e9*l/(k*e)}')
+            fi
+            rm -f "$T/net.data"
+        fi
+        awk -v N=$N -v c=$c -v K=$K -v o1=$o1 -v o2=$o2 -v l1=$l1 -v l2=$l2 -v br=$br -v m=$mem -v lr=$lrss 'BEGIN{
+            printf "%-9s %-7s %6d %9.3g %9.3g %8.2fx %9s %8s %8s %9s %9.0f %9s\n", N, c, K, o1, o2, o1/o2, l1,
+              (l1 == "-") ? "-" : sprintf("%.2fx", l1/o1), l2, br, m, lr }'
+    done
+done
+echo "ns = nanoseconds per initial spring per step; broken = ours/LAMMPS after the run (1 thread);"
+echo "B/node = our memory beyond the mesh per node (LAMMPS: peak RSS per node, whole process)"
+echo "targets: ours 1t <= 2.5 ns (23k), <= 5 ns (1M); 2t/1t >= 1.8x; B/node <= 500"
