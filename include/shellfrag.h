@@ -13,5 +13,6 @@
 #include "shellfrag/sf_frags.h"
 #include "shellfrag/sf_stats.h"
 #include "shellfrag/sf_ensemble.h"
+#include "shellfrag/sf_sweep.h"
 #include "shellfrag/sf_image.h"
 #endif /* SHELLFRAG_H */

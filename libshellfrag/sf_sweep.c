@@ -244,3 +244,56 @@ int sf_sweep_result_name(uint32_t k, uint32_t r, char *buf, size_t cap, size_t *
     memcpy(buf, tmp, (size_t)n + 1);
     return SF_OK;
 }
+
+int sf_sweep_parse_values(const char *spec, double *buf, size_t cap, size_t *n_out)
+{
+    if (n_out) *n_out = 0;
+    if (!spec || !n_out)
+        return sf__fail(NULL, SF_EINVAL, "sf_sweep_parse_values: %s is NULL",
+                        !spec ? "spec" : "n_out");
+    double a, b, k;
+    char tail[8] = "", extra;
+    int got = sscanf(spec, "%lf:%lf:%lf%c", &a, &b, &k, &extra);
+    if (got >= 3) {
+        int geometric = 0;
+        if (got == 4 && (sscanf(spec, "%*f:%*f:%*f:%7s%c", tail, &extra) != 1 ||
+                         strcmp(tail, "log") != 0))
+            return sf__fail(NULL, SF_EINVAL, "sf_sweep_parse_values: '%s', need A:B:K or "
+                            "A:B:K:log", spec);
+        geometric = got == 4;
+        if (!sf__finite(a) || !sf__finite(b) || !(k >= 1) || k > 4294967295.0 ||
+            k != floor(k) || (geometric && !(a > 0 && b > 0)))
+            return sf__fail(NULL, SF_EINVAL, "sf_sweep_parse_values: '%s', need finite A, B "
+                            "(> 0 for log) and an integer K >= 1", spec);
+        size_t n = (size_t)k;
+        *n_out = n;
+        if (!buf || cap < n)
+            return sf__fail(NULL, SF_ERANGE, "sf_sweep_parse_values: %zu values, cap=%zu", n,
+                            cap);
+        for (size_t i = 0; i < n; i++) {
+            double t = n > 1 ? (double)i / (double)(n - 1) : 0;
+            buf[i] = geometric ? a * pow(b / a, t) : a + (b - a) * t;
+        }
+        if (n > 1) buf[n - 1] = b; /* exact end point */
+        return SF_OK;
+    }
+    size_t n = 0;
+    for (int pass = 0; pass < 2; pass++) { /* count and check, then copy */
+        n = 0;
+        for (const char *p = spec;; n++) {
+            char *end;
+            double x = strtod(p, &end);
+            if (end == p || (*end && *end != ',') || !sf__finite(x))
+                return sf__fail(NULL, SF_EINVAL, "sf_sweep_parse_values: '%s': item %zu is not "
+                                "a finite number (need A:B:K[:log] or v1,v2,...)", spec, n + 1);
+            if (pass) buf[n] = x;
+            if (!*end) break;
+            p = end + 1;
+        }
+        *n_out = n + 1;
+        if (!buf || cap < n + 1)
+            return sf__fail(NULL, SF_ERANGE, "sf_sweep_parse_values: %zu values, cap=%zu",
+                            n + 1, cap);
+    }
+    return SF_OK;
+}

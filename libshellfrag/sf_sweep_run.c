@@ -15,6 +15,27 @@ static char *join_path(const char *dir, uint32_t k, uint32_t r)
     return p;
 }
 
+/* Fragments with the simulation's own node masses (they follow mass_rule) and fracture
+ * weights h * w_e, as the sf-impact and sf-pressure drivers compute them. */
+static int fragments(const sf_mesh_t *mesh, const sf_sim_t *sim, const sf_sim_options *so,
+                     const sf_frags_options *fo, sf_frags_t **fr)
+{
+    size_t n = sf_sim_n_nodes(sim), ne = 0, nw = 0;
+    const uint32_t *springs = sf_mesh_springs(mesh, &ne);
+    const double *w = sf_mesh_spring_dual_lengths(mesh, &nw);
+    if (!springs || !w || ne != nw || ne != sf_sim_n_springs(sim))
+        return sf__fail(NULL, SF_EINTERNAL, "sf_sweep_run_job: mesh has %zu springs, simulation "
+                        "%zu", ne, sf_sim_n_springs(sim));
+    double *weight = malloc((ne ? ne : 1) * sizeof *weight);
+    if (!weight) return sf__fail(NULL, SF_ENOMEM, "sf_sweep_run_job: no memory for %zu springs", ne);
+    for (size_t e = 0; e < ne; e++) weight[e] = so->thickness * w[e];
+    int rc = sf_frags_create_graph(fr, n, sf_sim_masses(sim, NULL), sf_mesh_vertices(mesh, NULL),
+                                   sf_sim_positions(sim, NULL), sf_sim_velocities(sim, NULL), ne,
+                                   springs, sf_sim_broken(sim, NULL), weight, fo);
+    free(weight);
+    return rc;
+}
+
 int sf_sweep_run_job(const sf_sweep_t *sw, uint32_t k, uint32_t r, const char *dir,
                      uint32_t threads, sf_progress_fn progress, uint64_t every, void *user,
                      sf_sweep_result_t **out)
@@ -52,11 +73,7 @@ int sf_sweep_run_job(const sf_sweep_t *sw, uint32_t k, uint32_t r, const char *d
     if ((rc = sf_sim_create(&sim, mesh, &so))) goto done;
     if (progress && every && (rc = sf_sim_set_progress(sim, every, progress, user))) goto done;
     if ((rc = sf_sim_run(sim))) goto done;
-    size_t nb, nx, nv;
-    const uint8_t *broken = sf_sim_broken(sim, &nb);
-    const double *x = sf_sim_positions(sim, &nx);
-    const double *v = sf_sim_velocities(sim, &nv);
-    if ((rc = sf_frags_create_mesh(&fr, mesh, broken, x, v, &fo))) goto done;
+    if ((rc = fragments(mesh, sim, &so, &fo, &fr))) goto done;
     if ((rc = sf_sweep_result_create(&res, sw, k, r, fr, sim, sf__wall_seconds() - t0)))
         goto done;
     if (dir) {

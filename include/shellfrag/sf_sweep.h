@@ -85,6 +85,14 @@ SF_API SF_NODISCARD int sf_sweep_options_default(sf_sweep_options *opts, size_t 
  *  the seeds of one sweep are all distinct; never 0. Pure function. @since 0.1.0 */
 SF_API uint64_t sf_sweep_seed(uint64_t base_seed, uint32_t k, uint32_t r);
 
+/** Parse a value list: "A:B:K" (K values evenly spaced from A to B, both included),
+ *  "A:B:K:log" (K values in geometric progression, A, B > 0) or "v1,v2,...".
+ *  @param[out] buf [cap] values; @param[out] n_out number of values (always set; 0 on
+ *  a syntax error) @return SF_OK, SF_EINVAL (NULL, syntax error, K < 1, non-finite) or
+ *  SF_ERANGE (cap < *n_out: nothing written). @since 0.1.0 */
+SF_API SF_NODISCARD int sf_sweep_parse_values(const char *spec, double *buf, size_t cap,
+                                              size_t *n_out);
+
 /** Define a sweep.
  *  @param[out] out    new handle on success, NULL on failure; free with sf_sweep_free()
  *  @param[in]  opts   sweep options (NULL = defaults); copied
@@ -250,8 +258,9 @@ SF_API SF_NODISCARD int sf_sweep_scan(const sf_sweep_t *sw, const char *dir, sf_
 SF_API SF_NODISCARD int sf_sweep_ensemble_create(const sf_sweep_t *sw, sf_ensemble_t **out);
 
 /** Run job (k, r): mesh of n_nodes points and simulation with the job's seed and value,
- *  sf_sim_run(), fragments, and (if @p dir is not NULL) the result file dir/name written
- *  atomically.
+ *  sf_sim_run(), fragments (node masses of the simulation, fracture weights h w_e, as
+ *  sf-impact computes them), and (if @p dir is not NULL) the result file dir/name
+ *  written atomically.
  *  @param[in]  threads  OpenMP threads of the simulation (0 = the sweep's sim.threads)
  *  @param[in]  progress called every @p every steps from sf_sim_run() (e.g. to serve
  *                       other processes), or NULL; a non-zero return cancels the job
@@ -273,12 +282,12 @@ typedef struct sf_sweep_summary {
     int32_t critical_status;  /**< SF_OK or the error of the critical fit */
     int32_t collapse_status;  /**< SF_OK or the error of the collapse fit */
     uint32_t n_points;        /**< control values used by the critical fit */
-    uint32_t n_curves;        /**< F(m) curves in the collapse */
+    uint32_t n_curves;        /**< control values in the collapse window with <M> > 0 */
     double xc, xc_err;        /**< E_c or P_c (from M_max/M_tot) */
     double alpha_mmax, alpha_mmax_err; /**< M_max/M_tot ~ (x - x_c)^-alpha above x_c */
-    double beta_mmax, beta_mmax_err;   /**< ~ (x_c - x)^beta below (impact only) */
+    double beta_mmax, beta_mmax_err;   /**< ~ (x_c - x)^beta below (impact; else NaN) */
     double gamma_mavg, gamma_mavg_err; /**< <M> ~ |x - x_c|^-gamma above x_c */
-    double gamma_mavg_below, gamma_mavg_below_err; /**< below x_c (impact only) */
+    double gamma_mavg_below, gamma_mavg_below_err; /**< below x_c (impact; else NaN) */
     double delta_collapse, delta_collapse_err;     /**< F(m) <M>^delta collapse above x_c */
 } sf_sweep_summary;
 
