@@ -18,10 +18,10 @@ field() { sed -n "s/.*\"$2\":\([^,}]*\).*/\1/p" "$1"; }
 have_lmp=0; command -v lmp >/dev/null 2>&1 && have_lmp=1
 have_mpi=0; command -v mpirun >/dev/null 2>&1 && have_mpi=1
 
-lammps() { # data steps dt skin ranks -> ns per bond per step, peak RSS MB
+lammps() { # data steps dt skin ranks commcut -> loop time, bonds off, peak RSS kB
     pre=""; [ "$5" = 2 ] && pre="mpirun --allow-run-as-root --bind-to core -np 2"
     /usr/bin/time -v $pre lmp -in bench/sim_lammps.in -log none -screen "$T/lmp.out" \
-        -var data "$1" -var steps "$2" -var dt "$3" -var skin "$4" > /dev/null 2> "$T/lmp.time" || return 1
+        -var data "$1" -var steps "$2" -var dt "$3" -var skin "$4" -var commcut "$6" > /dev/null 2> "$T/lmp.time" || return 1
     loop=$(sed -n 's/^Loop time of \([0-9.e+-]*\) .*/\1/p' "$T/lmp.out")
     off=$(sed -n 's/.* \([0-9]*\) turned off.*/\1/p' "$T/lmp.out")
     rss=$(sed -n 's/.*Maximum resident set size (kbytes): \([0-9]*\).*/\1/p' "$T/lmp.time")
@@ -49,13 +49,14 @@ for N in 23000 1000000; do
             # "intact" LAMMPS run would break, so LAMMPS gets eps_c = 0.03 (perf-anchors 2.1)
             $EXP $N 1 0.03 $v0 "$T/net.data" > "$T/exp"
             dt=$(field "$T/exp" dt); skin=$(field "$T/exp" skin); ne=$(field "$T/exp" springs)
-            if r=$(lammps "$T/net.data" $K $dt $skin 1); then
+            cc=$(field "$T/exp" commcut)
+            if r=$(lammps "$T/net.data" $K $dt $skin 1 $cc); then
                 set -- $r
                 l1=$(awk -v l=$1 -v k=$K -v e=$ne 'BEGIN{printf "%.3g", 1e9*l/(k*e)}')
                 lrss=$(awk -v r=$3 -v n=$N 'BEGIN{printf "%.0f", r*1024/n}')
                 br="$br/$2"
             fi
-            if [ $have_mpi = 1 ] && [ "$N" = 23000 ] && r=$(lammps "$T/net.data" $K $dt $skin 2); then
+            if [ $have_mpi = 1 ] && [ "$N" = 23000 ] && r=$(lammps "$T/net.data" $K $dt $skin 2 $cc); then
                 set -- $r
                 l2=$(awk -v l=$1 -v k=$K -v e=$ne 'BEGIN{printf "%.3g", 1e9*l/(k*e)}')
             fi

@@ -31,8 +31,12 @@ int main(int argc, char **argv)
     const double *w = sf_mesh_spring_dual_lengths(m, NULL), *mass = sf_sim_masses(s, NULL);
     const double *v = sf_sim_velocities(s, NULL);
     const uint32_t *sp = sf_mesh_springs(m, NULL);
-    double lmin = 1e300, wbar = 0, lo = 1e300, hi = -1e300;
-    for (size_t e = 0; e < ne; e++) { if (l0[e] < lmin) lmin = l0[e]; wbar += w[e] / (double)ne; }
+    double lmin = 1e300, lmax = 0, wbar = 0, lo = 1e300, hi = -1e300;
+    for (size_t e = 0; e < ne; e++) {
+        if (l0[e] < lmin) lmin = l0[e];
+        if (l0[e] > lmax) lmax = l0[e];
+        wbar += w[e] / (double)ne;
+    }
     const double S = 1.5 / lmin;
     for (size_t i = 0; i < 3 * n; i++) { if (x[i] < lo) lo = x[i]; if (x[i] > hi) hi = x[i]; }
     FILE *fp = fopen(argv[5], "w");
@@ -59,8 +63,9 @@ int main(int argc, char **argv)
     fprintf(fp, "\nRmass\n\n");
     for (size_t i = 0; i < n; i++) fprintf(fp, "%zu %.12g\n", i + 1, mass[i]);
     if (fclose(fp) != 0) { perror(argv[5]); return 1; }
-    printf("{\"nodes\":%zu,\"springs\":%zu,\"dt\":%.12g,\"scale\":%.12g,\"skin\":%.6g}\n", n, ne,
-           sf_sim_dt(s), S, S * wbar * 2);
+    /* ghosts must reach across the longest (stretched) bond for 2 MPI ranks */
+    printf("{\"nodes\":%zu,\"springs\":%zu,\"dt\":%.12g,\"scale\":%.12g,\"skin\":%.6g,"
+           "\"commcut\":%.6g}\n", n, ne, sf_sim_dt(s), S, S * wbar * 2, 3 * S * lmax);
     sf_sim_free(s);
     sf_mesh_free(m);
     return 0;

@@ -189,11 +189,12 @@ SF_API void sf_sim_free(sf_sim_t *sim);
 /** Advance exactly @p n steps (n may be 0).
  *  @return SF_OK, SF_EINVAL (NULL), SF_ECANCELED (progress callback or stop request:
  *          the steps done so far are kept, the state is consistent and resumable),
- *          SF_EIO (snapshot output failed). @since 0.1.0 */
+ *          SF_EIO (snapshot output failed) or SF_ENOMEM (the break log could not grow;
+ *          the step itself is complete). @since 0.1.0 */
 SF_API SF_NODISCARD int sf_sim_step(sf_sim_t *sim, uint64_t n);
 
 /** Run until relaxed (stop_rule) or t_max. Resumable after SF_ECANCELED.
- *  @return SF_OK, SF_EINVAL, SF_ECANCELED or SF_EIO. @since 0.1.0 */
+ *  @return SF_OK, SF_EINVAL, SF_ECANCELED, SF_EIO or SF_ENOMEM. @since 0.1.0 */
 SF_API SF_NODISCARD int sf_sim_run(sf_sim_t *sim);
 
 /** Ask a running sf_sim_step()/sf_sim_run() to return SF_ECANCELED after the current
@@ -210,8 +211,9 @@ SF_API SF_NODISCARD int sf_sim_set_progress(sf_sim_t *sim, uint64_t every, sf_pr
 /** ParaView output: every @p vtp_every steps a snapshot DIR/sim_<step>.vtp (points with
  *  velocities, intact springs as lines, broken flag per spring) and DIR/sim.pvd (the
  *  collection, rewritten atomically); every @p csv_every steps a row of DIR/series.csv
- *  (t, energies, broken count). 0 disables either; dir NULL disables both. The
- *  directory must exist. @return SF_OK, SF_EINVAL or SF_EIO. @since 0.1.0 */
+ *  (t, energies, broken count; the header and the current row are written by this
+ *  call). 0 disables either; dir NULL disables both. The directory must exist.
+ *  @return SF_OK, SF_EINVAL or SF_EIO. @since 0.1.0 */
 SF_API SF_NODISCARD int sf_sim_set_output(sf_sim_t *sim, const char *dir, uint64_t vtp_every,
                                           uint64_t csv_every);
 
