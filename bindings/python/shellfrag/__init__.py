@@ -15,6 +15,7 @@ from .fragments import Fragments, frags_options
 from .breakup import Breakup, breakup_options, rectangle
 from .image import Image, Scan, image_options
 from .ensemble import Ensemble
+from .sweep import Sweep, SweepResult
 from . import stats
 
 __version__ = _cdll.sf_version_string().decode()

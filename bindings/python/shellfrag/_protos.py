@@ -121,6 +121,12 @@ CONSTANTS = {
     'SF_PRESSURE_PULSE': 2,
     'SF_STOP_QUIET': 0,
     'SF_STOP_TMAX': 1,
+    'SF_SWEEP_FILE_CORRUPT': 2,
+    'SF_SWEEP_FILE_FOREIGN': 3,
+    'SF_SWEEP_FILE_MISSING': 1,
+    'SF_SWEEP_FILE_OK': 0,
+    'SF_SWEEP_IMPACT': 0,
+    'SF_SWEEP_PRESSURE': 1,
     'SF_THRESHOLD_COMMON': 0,
     'SF_THRESHOLD_UNIFORM': 1,
     'SF_THRESHOLD_WEIBULL': 2,
@@ -561,10 +567,86 @@ class sf_sim_options(Structure):
     ]
 
 
+class sf_sweep_counts(Structure):
+    _fields_ = [
+        ('struct_size', c_uint32),
+        ('flags', c_uint32),
+        ('jobs', c_uint64),
+        ('ok', c_uint64),
+        ('missing', c_uint64),
+        ('corrupt', c_uint64),
+        ('foreign', c_uint64),
+        ('added', c_uint64),
+        ('wall_seconds', c_double),
+    ]
+
+
+class sf_sweep_options(Structure):
+    _fields_ = [
+        ('struct_size', c_uint32),
+        ('load', c_int32),
+        ('n_nodes', c_uint32),
+        ('n_realizations', c_uint32),
+        ('base_seed', c_uint64),
+        ('radius', c_double),
+        ('dust_max_nodes', c_uint32),
+        ('n_bootstrap', c_uint32),
+        ('hist_base', c_double),
+    ]
+
+
+class sf_sweep_record(Structure):
+    _fields_ = [
+        ('struct_size', c_uint32),
+        ('load', c_int32),
+        ('n_nodes', c_uint32),
+        ('value_index', c_uint32),
+        ('realization', c_uint32),
+        ('n_fragments', c_uint32),
+        ('seed', c_uint64),
+        ('config_hash', c_uint64),
+        ('job_key', c_uint64),
+        ('steps', c_uint64),
+        ('n_broken', c_uint64),
+        ('value', c_double),
+        ('control', c_double),
+        ('sim_time', c_double),
+        ('wall_seconds', c_double),
+        ('lib_version', c_uint32),
+        ('flags', c_uint32),
+    ]
+
+
+class sf_sweep_summary(Structure):
+    _fields_ = [
+        ('struct_size', c_uint32),
+        ('load', c_int32),
+        ('n_controls', c_uint32),
+        ('n_realizations', c_uint32),
+        ('critical_status', c_int32),
+        ('collapse_status', c_int32),
+        ('n_points', c_uint32),
+        ('n_curves', c_uint32),
+        ('xc', c_double),
+        ('xc_err', c_double),
+        ('alpha_mmax', c_double),
+        ('alpha_mmax_err', c_double),
+        ('beta_mmax', c_double),
+        ('beta_mmax_err', c_double),
+        ('gamma_mavg', c_double),
+        ('gamma_mavg_err', c_double),
+        ('gamma_mavg_below', c_double),
+        ('gamma_mavg_below_err', c_double),
+        ('delta_collapse', c_double),
+        ('delta_collapse_err', c_double),
+    ]
+
+
 sf_log_fn = CFUNCTYPE(None, c_int, c_char_p, c_void_p)
 sf_progress_fn = CFUNCTYPE(c_int, c_void_p, c_void_p)
+sf_sweep_report_fn = CFUNCTYPE(None, c_char_p, c_int32, c_char_p, c_void_p)
 
-STRUCTS = {'sf_breakup_options': sf_breakup_options, 'sf_breakup_results': sf_breakup_results, 'sf_collapse_fit': sf_collapse_fit, 'sf_critical_exponents': sf_critical_exponents, 'sf_critical_fit': sf_critical_fit, 'sf_critical_options': sf_critical_options, 'sf_cutoff_fit': sf_cutoff_fit, 'sf_ensemble_critical_options': sf_ensemble_critical_options, 'sf_ensemble_options': sf_ensemble_options, 'sf_frags_options': sf_frags_options, 'sf_frags_summary': sf_frags_summary, 'sf_hist_options': sf_hist_options, 'sf_image_fragment': sf_image_fragment, 'sf_image_options': sf_image_options, 'sf_image_summary': sf_image_summary, 'sf_ls_fit': sf_ls_fit, 'sf_mesh_options': sf_mesh_options, 'sf_mesh_quality': sf_mesh_quality, 'sf_powerlaw_fit': sf_powerlaw_fit, 'sf_powerlaw_options': sf_powerlaw_options, 'sf_progress': sf_progress, 'sf_sim_break': sf_sim_break, 'sf_sim_energy': sf_sim_energy, 'sf_sim_network': sf_sim_network, 'sf_sim_options': sf_sim_options}
+STRUCTS = {'sf_breakup_options': sf_breakup_options, 'sf_breakup_results': sf_breakup_results, 'sf_collapse_fit': sf_collapse_fit, 'sf_critical_exponents': sf_critical_exponents, 'sf_critical_fit': sf_critical_fit, 'sf_critical_options': sf_critical_options, 'sf_cutoff_fit': sf_cutoff_fit, 'sf_ensemble_critical_options': sf_ensemble_critical_options, 'sf_ensemble_options': sf_ensemble_options, 'sf_frags_options': sf_frags_options, 'sf_frags_summary': sf_frags_summary, 'sf_hist_options': sf_hist_options, 'sf_image_fragment': sf_image_fragment, 'sf_image_options': sf_image_options, 'sf_image_summary': sf_image_summary, 'sf_ls_fit': sf_ls_fit, 'sf_mesh_options': sf_mesh_options, 'sf_mesh_quality': sf_mesh_quality, 'sf_powerlaw_fit': sf_powerlaw_fit, 'sf_powerlaw_options': sf_powerlaw_options, 'sf_progress': sf_progress, 'sf_sim_break': sf_sim_break, 'sf_sim_energy': sf_sim_energy, 'sf_sim_network': sf_sim_network, 'sf_sim_options': sf_sim_options, 'sf_sweep_counts': sf_sweep_counts, 'sf_sweep_options': sf_sweep_options, 'sf_sweep_record': sf_sweep_record, 'sf_sweep_summary': sf_sweep_summary}
 
 # name: (restype, argtypes)
 PROTOS = {
@@ -603,6 +685,7 @@ PROTOS = {
     'sf_ensemble_free': (None, [c_void_p]),
     'sf_ensemble_merge': (c_int, [c_void_p, c_void_p]),
     'sf_ensemble_options_default': (c_int, [c_void_p, c_size_t]),
+    'sf_ensemble_write_csv': (c_int, [c_void_p, c_char_p]),
     'sf_frags_broken_boundary': (c_void_p, [c_void_p, c_void_p]),
     'sf_frags_com': (c_void_p, [c_void_p, c_void_p]),
     'sf_frags_com_initial': (c_void_p, [c_void_p, c_void_p]),
@@ -718,6 +801,33 @@ PROTOS = {
     'sf_stats_mass_summary': (c_int, [c_void_p, c_size_t, c_uint32, c_double, c_void_p]),
     'sf_stats_write_csv': (c_int, [c_char_p, c_char_p, c_char_p, c_void_p, c_size_t, c_size_t]),
     'sf_strerror': (c_char_p, [c_int]),
+    'sf_sweep_analyse': (c_int, [c_void_p, c_void_p, c_char_p, c_void_p]),
+    'sf_sweep_control': (c_double, [c_void_p, c_size_t]),
+    'sf_sweep_create': (c_int, [c_void_p, c_void_p, c_void_p, c_void_p, c_size_t]),
+    'sf_sweep_ensemble_create': (c_int, [c_void_p, c_void_p]),
+    'sf_sweep_free': (None, [c_void_p]),
+    'sf_sweep_hash': (c_uint64, [c_void_p]),
+    'sf_sweep_job': (c_int, [c_void_p, c_size_t, c_void_p, c_void_p]),
+    'sf_sweep_n_jobs': (c_size_t, [c_void_p]),
+    'sf_sweep_n_values': (c_size_t, [c_void_p]),
+    'sf_sweep_options_default': (c_int, [c_void_p, c_size_t]),
+    'sf_sweep_result_add': (c_int, [c_void_p, c_void_p, c_void_p]),
+    'sf_sweep_result_create': (c_int, [c_void_p, c_void_p, c_uint32, c_uint32, c_void_p, c_void_p, c_double]),
+    'sf_sweep_result_free': (None, [c_void_p]),
+    'sf_sweep_result_info': (c_int, [c_void_p, c_void_p]),
+    'sf_sweep_result_load': (c_int, [c_void_p, c_char_p]),
+    'sf_sweep_result_load_buffer': (c_int, [c_void_p, c_void_p, c_size_t]),
+    'sf_sweep_result_masses': (c_void_p, [c_void_p, c_void_p]),
+    'sf_sweep_result_match': (c_int32, [c_void_p, c_void_p, c_uint32, c_uint32]),
+    'sf_sweep_result_name': (c_int, [c_uint32, c_uint32, c_char_p, c_size_t, c_void_p]),
+    'sf_sweep_result_node_counts': (c_void_p, [c_void_p, c_void_p]),
+    'sf_sweep_result_rg': (c_void_p, [c_void_p, c_void_p]),
+    'sf_sweep_result_save': (c_int, [c_void_p, c_char_p]),
+    'sf_sweep_result_shape': (c_void_p, [c_void_p, c_void_p]),
+    'sf_sweep_run_job': (c_int, [c_void_p, c_uint32, c_uint32, c_char_p, c_uint32, sf_progress_fn, c_uint64, c_void_p, c_void_p]),
+    'sf_sweep_scan': (c_int, [c_void_p, c_char_p, c_void_p, c_void_p, c_size_t, sf_sweep_report_fn, c_void_p, c_void_p]),
+    'sf_sweep_seed': (c_uint64, [c_uint64, c_uint32, c_uint32]),
+    'sf_sweep_value': (c_double, [c_void_p, c_size_t]),
     'sf_version_number': (c_uint, []),
     'sf_version_string': (c_char_p, []),
 }

@@ -44,6 +44,15 @@ class Ensemble(Handle):
         check(lib.sf_ensemble_create(ctypes.byref(self._h), ctypes.byref(opts)))
         self._next_id = {}
 
+    @classmethod
+    def _wrap(cls, create):
+        """An Ensemble made by another module's constructor create(out_pointer)."""
+        ens = cls.__new__(cls)
+        Handle.__init__(ens)
+        ens._next_id = {}
+        check(create(ctypes.byref(ens._h)))
+        return ens
+
     def _check(self, rc):
         check(rc, lambda: lib.sf_ensemble_errmsg(self._h).decode("utf-8", "replace"))
 

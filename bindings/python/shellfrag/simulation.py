@@ -27,6 +27,29 @@ Progress = collections.namedtuple(
 _SF_ECANCELED = C["SF_ECANCELED"]
 
 
+def progress_trampoline(callback, holder):
+    """The sf_progress_fn that calls callback(Progress); a true return value cancels.
+
+    An exception raised by the callback must not unwind through C: it is stored in
+    holder._progress_exc (holder is held weakly, so there is no reference cycle), the C
+    call is canceled, and the caller re-raises it when the C call has returned. The
+    returned CFUNCTYPE object must be kept alive by the caller while C may call it."""
+    owner = weakref.ref(holder)
+
+    def trampoline(p, _user):
+        try:
+            pr = ctypes.cast(p, ctypes.POINTER(_protos.sf_progress)).contents
+            return 1 if callback(Progress(pr.step, pr.step_total, pr.broken, pr.time,
+                                          pr.time_end, pr.fraction, pr.energy_kinetic)) else 0
+        except BaseException as e:
+            h = owner()
+            if h is not None:
+                h._progress_exc = e
+            return 1
+
+    return _protos.sf_progress_fn(trampoline)
+
+
 def sim_options(**kwargs):
     """sf_sim_options with the library's defaults and the given fields; enum fields accept
     names, e.g. threshold_rule="weibull", pressure_mode="intact", stop_rule="tmax"."""
@@ -123,21 +146,7 @@ class Simulation(Handle):
             self._check(lib.sf_sim_set_progress(self.handle, 0, _protos.sf_progress_fn(), None))
             self._progress_fn = None
             return
-
-        owner = weakref.ref(self)  # no cycle: del sim frees it at once, callback or not
-
-        def trampoline(p, _user):
-            try:
-                pr = ctypes.cast(p, ctypes.POINTER(_protos.sf_progress)).contents
-                return 1 if callback(Progress(pr.step, pr.step_total, pr.broken, pr.time,
-                                              pr.time_end, pr.fraction, pr.energy_kinetic)) else 0
-            except BaseException as e:  # never let an exception unwind through C
-                sim = owner()
-                if sim is not None:
-                    sim._progress_exc = e
-                return 1
-
-        fn = _protos.sf_progress_fn(trampoline)
+        fn = progress_trampoline(callback, self)
         self._check(lib.sf_sim_set_progress(self.handle, int(every), fn, None))
         self._progress_fn = fn
 
