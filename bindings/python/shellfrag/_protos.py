@@ -811,6 +811,7 @@ PROTOS = {
     'sf_sweep_n_jobs': (c_size_t, [c_void_p]),
     'sf_sweep_n_values': (c_size_t, [c_void_p]),
     'sf_sweep_options_default': (c_int, [c_void_p, c_size_t]),
+    'sf_sweep_parse_values': (c_int, [c_char_p, c_void_p, c_size_t, c_void_p]),
     'sf_sweep_result_add': (c_int, [c_void_p, c_void_p, c_void_p]),
     'sf_sweep_result_create': (c_int, [c_void_p, c_void_p, c_uint32, c_uint32, c_void_p, c_void_p, c_double]),
     'sf_sweep_result_free': (None, [c_void_p]),
