@@ -2,7 +2,6 @@
 """Fig. 6B of the paper: the crack pattern of an impact run (E0 = 2.8 E_c) and of a pressure
 run (P0 = 4 P_c), projected on the initial sphere and coloured by fragment (front and back
 hemispheres, orthographic view). E_c and P_c come from sweep.py's data when it exists."""
-import json
 import math
 import os
 
@@ -14,14 +13,13 @@ from _gallery import parser, plt, save, shellfrag
 DEFAULT_EC, DEFAULT_PC = 0.025, 0.012  # this model's transitions at N ~ 1500 (sweep.py)
 
 
-def critical_values(path):
-    if not os.path.exists(path):
+def critical_values(data):
+    if not os.path.exists(os.path.join(data, "sweep.json")):
         return DEFAULT_EC, DEFAULT_PC
-    from fig7_critical import critical_point, ensemble
-    with open(path) as f:
-        runs = json.load(f)["runs"]
-    return (critical_point(ensemble(runs, "impact").means(), "impact")[0],
-            critical_point(ensemble(runs, "pressure").means(), "pressure")[0])
+    from fig7_critical import critical_point
+    from sweep import load_ensemble
+    return tuple(critical_point(load_ensemble(data, loading)[0].means(), loading)[0]
+                 for loading in ("impact", "pressure"))
 
 
 def fragment_colours(n_fragments, node_counts):
@@ -57,7 +55,7 @@ def draw(ax, mesh, frags, flip):
 
 def main():
     p = parser(__doc__)
-    p.add_argument("--data", default=os.path.join("build", "figures", "sweep.json"))
+    p.add_argument("--data", default=os.path.join("build", "figures", "sweep"))
     p.add_argument("--nodes", type=int, default=4000)
     p.add_argument("--seed", type=int, default=1)
     a = p.parse_args()

@@ -3,21 +3,13 @@
 P0 and the impact energy E0, with insets against the distance to the critical point found
 by the paper's method (x_c that makes the log-log plot straightest, sf_stats_fit_critical).
 Reads the sweep written by sweep.py."""
-import json
 import math
 import os
 
 from matplotlib.ticker import NullFormatter
 
 from _gallery import parser, plt, save, shellfrag
-
-
-def ensemble(runs, loading):
-    ens = shellfrag.Ensemble()
-    for r in runs:
-        if r["loading"] == loading:
-            ens.add(r["control"], r["masses"])
-    return ens
+from sweep import load_ensemble
 
 
 def critical_point(means, loading):
@@ -29,7 +21,8 @@ def critical_point(means, loading):
     k = mavg.index(max(mavg))
     try:
         if loading == "impact":
-            lo, hi = xs[max(0, k - 1)], xs[min(len(xs) - 1, k + 1)]
+            # strictly between the neighbours of the maximum: no point sits on x_c
+            lo, hi = xs[max(0, k - 1)] * 1.001, xs[min(len(xs) - 1, k + 1)] * 0.999
             pts = [(x, y) for x, y in zip(xs, mavg) if y > 0]
             f = shellfrag.stats.fit_critical([p[0] for p in pts], [p[1] for p in pts], side="both",
                                              n_bootstrap=50, xc_lo=lo, xc_hi=hi)
@@ -59,11 +52,11 @@ def panel(ax, means, xc, key, label, loading, symbol, second=None):
     ins = ax.inset_axes([0.08, 0.12, 0.36, 0.36] if key == "mmax_frac" else [0.60, 0.50, 0.36, 0.36])
     for side, mark in ((1, "^"), (-1, "v")):
         pts = [(abs(d["control"] - xc), d[key]) for d in means
-               if (d["control"] - xc) * side > 0 and d[key] > 0]
+               if (d["control"] - xc) * side > 1e-3 * xc and d[key] > 0]
         if pts:
             ins.loglog([p[0] for p in pts], [p[1] for p in pts], mark, ms=3,
                        label="above" if side > 0 else "below")
-    above = [(abs(d["control"] - xc), d[key]) for d in means if d["control"] > xc and d[key] > 0]
+    above = [(abs(d["control"] - xc), d[key]) for d in means if d["control"] > xc * 1.001 and d[key] > 0]
     if len(above) >= 3:  # the power law above x_c, fitted on the distances shown
         f = shellfrag.stats.fit_loglog([q[0] for q in above], [q[1] for q in above])
         xs = [min(q[0] for q in above), max(q[0] for q in above)]
@@ -78,13 +71,12 @@ def panel(ax, means, xc, key, label, loading, symbol, second=None):
 
 def main():
     p = parser(__doc__)
-    p.add_argument("--data", default=os.path.join("build", "figures", "sweep.json"))
+    p.add_argument("--data", default=os.path.join("build", "figures", "sweep"))
     a = p.parse_args()
-    with open(a.data) as f:
-        data = json.load(f)
     fig, axes = plt.subplots(2, 2, figsize=(9, 7))
     for col, (loading, symbol) in enumerate((("pressure", "$P_0$"), ("impact", "$E_0$"))):
-        means = ensemble(data["runs"], loading).means()
+        ens, data, lib_fit = load_ensemble(a.data, loading, analyse=True)
+        means = ens.means()
         xc, fit = critical_point(means, loading)
         panel(axes[0][col], means, xc, "mmax_frac", r"$M_{max}/M_{tot}$", loading, symbol, "m2nd_frac")
         panel(axes[1][col], means, xc, "mavg", r"$\langle M \rangle = M_2/M_1$", loading, symbol)
@@ -95,6 +87,9 @@ def main():
             print("%s: x_c = %.4g +- %.2g, exponents above %.3f below %.3f (%s)" % (
                 loading, fit["xc"], fit["xc_err"], fit["exponent_above"], fit["exponent_below"],
                 "<M>" if loading == "impact" else "M_max/M_tot"))
+        print("%s, sf_sweep_analyse: x_c = %.4g +- %.2g, alpha_mmax %.3f beta_mmax %.3f gamma_mavg %.3f"
+              " delta_collapse %.3f" % (loading, lib_fit["xc"], lib_fit["xc_err"], lib_fit["alpha_mmax"],
+                                        lib_fit["beta_mmax"], lib_fit["gamma_mavg"], lib_fit["delta_collapse"]))
     fig.tight_layout()
     save(fig, a.out, "fig7_critical.png")
 

@@ -2,11 +2,11 @@
 """Fig. 8 of the paper: the fragment mass distribution F(m) of the impact and pressure runs
 at several E0 and P0, and its data collapse F(m) <M>^delta against m/<M> above the critical point, with delta
 fitted by sf_stats_fit_collapse (the paper: delta = 1.6 +- 0.03). Reads sweep.py's output."""
-import json
 import os
 
 from _gallery import parser, plt, save, shellfrag
-from fig7_critical import critical_point, ensemble
+from fig7_critical import critical_point
+from sweep import load_ensemble
 
 
 def row(ax1, ax2, ens, loading, data):
@@ -52,13 +52,12 @@ def row(ax1, ax2, ens, loading, data):
 
 def main():
     p = parser(__doc__)
-    p.add_argument("--data", default=os.path.join("build", "figures", "sweep.json"))
+    p.add_argument("--data", default=os.path.join("build", "figures", "sweep"))
     a = p.parse_args()
-    with open(a.data) as f:
-        data = json.load(f)
     fig, axes = plt.subplots(2, 2, figsize=(9, 7.4))
     for k, loading in enumerate(("impact", "pressure")):
-        row(axes[k][0], axes[k][1], ensemble(data["runs"], loading), loading, data)
+        ens, data = load_ensemble(a.data, loading)
+        row(axes[k][0], axes[k][1], ens, loading, data)
     fig.tight_layout()
     save(fig, a.out, "fig8_collapse.png")
 

@@ -1,7 +1,7 @@
 #!/bin/sh
 # Regenerate the gallery (docs/figures/*.png) from the library in build dir $1 (default
 # build): the break-up model (Fig. 3/5), the impact and pressure sweeps (data for Fig. 7
-# and 8, cached in $B/figures/sweep.json), the crack patterns (Fig. 6B).
+# and 8: resumable result files in $B/figures/sweep), the crack patterns (Fig. 6B).
 # Small defaults: a few minutes on two cores. Extra arguments (e.g. --paper) go to every
 # script. Usage: sh examples/python/make_figures.sh [BUILD_DIR] [ARGS...]
 set -eu
@@ -18,7 +18,7 @@ fi
 export SHELLFRAG_LIBRARY="$lib"
 export PYTHONPATH="$repo/bindings/python${PYTHONPATH:+:$PYTHONPATH}"
 export MPLBACKEND=Agg
-data="$(dirname "$lib")/../figures/sweep.json"
+data="$(dirname "$(dirname "$lib")")/figures/sweep"
 cd "$repo"
 py=/usr/bin/python3
 $py "$here/fig5_breakup.py" "$@"

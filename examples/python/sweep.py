@@ -1,11 +1,16 @@
 #!/usr/bin/env python3
 """Impact and pressure sweeps of the shell simulation (data for Fig. 7 and Fig. 8).
 
-For each control value (impact energy E0 = M v0^2 / 2, or internal pressure P0) and each
-realization (mesh and threshold seeds), one simulation runs until relaxed; its fragments'
-order parameters and masses go to a JSON file that fig7_critical.py and fig8_collapse.py read.
-The small default (N = 3000, 5 realizations, 12 values per loading, three breathing periods)
-takes under a minute on two idle cores (a few minutes on a busy machine); --paper runs N = 23000 with 20 realizations."""
+Runs the library's sweeps (sf_sweep): for each value (radial impact velocity v0, control
+E0 = M v0^2 / 2; or internal pressure P0) and realization, one simulation runs until
+relaxed and its fragments go to a small checksummed result file in DATA/impact or
+DATA/pressure. Jobs whose file is already there are skipped, so an interrupted run resumes
+(and `sf-sweep` runs the same jobs with the same seeds). DATA/sweep.json records the sweep
+definitions for fig7_critical.py, fig8_collapse.py and fig6_cracks.py.
+
+The small default (N = 3000, 5 realizations, 12 values per loading, three breathing
+periods) takes under a minute on two idle cores (a few minutes on a busy machine);
+--paper runs N = 23000 with 20 realizations and 16 values (hours; resumable)."""
 import json
 import math
 import os
@@ -14,28 +19,40 @@ import time
 
 from _gallery import parser, shellfrag
 
-MASS_TOTAL = 4 * math.pi  # rho h 4 pi R^2 with R = rho = h = 1: E0 = M v0^2 / 2
+
+def definitions(a):
+    T = 2 * math.pi / math.sqrt(2.0)  # breathing period for R = E = rho = 1
+    sim = dict(dt_safety=0.3, t_max=a.periods * T, quiet_time=T)
+    k = a.values
+    return {"nodes": a.nodes, "realizations": a.realizations, "sim": sim, "loads": {
+        # geometric grids that straddle the transitions of the default model
+        "impact": {"values": [0.04 * 4.0 ** (i / (k - 1)) for i in range(k)], "sim": sim},
+        "pressure": {"values": [0.008 * 6.0 ** (i / (k - 1)) for i in range(k)],
+                     "sim": dict(sim, pressure_mode="intact")}}}
 
 
-def run_one(mesh, loading, value, seed, sim_kw):
-    kw = dict(sim_kw, seed=seed)
-    if loading == "impact":
-        kw["v0"] = value
-    else:
-        kw.update(p0=value, pressure_mode="intact")
-    with shellfrag.Simulation(mesh, **kw) as sim:
-        sim.run()
-        with sim.fragments() as fr:
-            s = fr.summary()
-            masses = fr.masses.tolist()
-            e = sim.energy()
-    return s, masses, e
+def make_sweep(defs, loading):
+    d = defs["loads"][loading]
+    return shellfrag.Sweep(d["values"], load=loading, n_nodes=defs["nodes"],
+                           n_realizations=defs["realizations"], sim=d["sim"])
+
+
+def load_ensemble(data, loading, analyse=False):
+    """(Ensemble, definitions) of a finished sweep in directory `data`; with analyse=True
+    also the library's own fits (sf_sweep_analyse) as a third item."""
+    with open(os.path.join(data, "sweep.json")) as f:
+        defs = json.load(f)
+    sw = make_sweep(defs, loading)
+    ens, report = sw.scan(os.path.join(data, loading))
+    if report["ok"] == 0:
+        raise SystemExit("%s: no results in %s (run sweep.py first)" % (loading, data))
+    return (ens, defs, sw.analyse(ens)) if analyse else (ens, defs)
 
 
 def main():
     p = parser(__doc__)
-    p.add_argument("--data", default=os.path.join("build", "figures", "sweep.json"),
-                   help="JSON output (default build/figures/sweep.json)")
+    p.add_argument("--data", default=os.path.join("build", "figures", "sweep"),
+                   help="result directory (default build/figures/sweep)")
     p.add_argument("--nodes", type=int, default=3000)
     p.add_argument("--realizations", type=int, default=5)
     p.add_argument("--values", type=int, default=12, help="control values per loading")
@@ -43,29 +60,25 @@ def main():
     a = p.parse_args()
     if a.paper:
         a.nodes, a.realizations, a.values, a.periods = 23000, 20, 16, 10.0
-    T = 2 * math.pi / math.sqrt(2.0)  # breathing period for R = E = rho = 1
-    sim_kw = dict(dt_safety=0.3, t_max=a.periods * T, quiet_time=T)
-    # geometric grids that straddle the transitions of the default model
-    grids = {"impact": [0.04 * (4.0 ** (i / (a.values - 1))) for i in range(a.values)],
-             "pressure": [0.008 * (6.0 ** (i / (a.values - 1))) for i in range(a.values)]}
-    runs = []
+    defs = definitions(a)
     t0 = time.time()
-    for r in range(a.realizations):
-        mesh = shellfrag.Mesh(n_points=a.nodes, seed=1 + r)
-        for loading, grid in grids.items():
-            for value in grid:
-                s, masses, e = run_one(mesh, loading, value, 1 + r, sim_kw)
-                control = 0.5 * MASS_TOTAL * value ** 2 if loading == "impact" else value
-                runs.append({"loading": loading, "value": value, "control": control, "realization": r,
-                             "summary": s, "masses": masses, "energy_input": e["input"] + e["pressure_work"]})
-                print("%-8s %.4g  r=%d  Mmax/Mtot=%.3f  fragments=%d  (%.0f s)" % (
-                    loading, control, r, s["mmax_frac"], s["n_fragments"], time.time() - t0), file=sys.stderr)
-    os.makedirs(os.path.dirname(os.path.abspath(a.data)), exist_ok=True)
-    tmp = a.data + ".tmp"
+    for loading in defs["loads"]:
+        sw = make_sweep(defs, loading)
+        out = os.path.join(a.data, loading)
+        os.makedirs(out, exist_ok=True)
+        _, report = sw.scan(out)  # resume: keep the good files of this configuration
+        todo = [j for j, s in enumerate(report["status"]) if s != "ok"]
+        for n, j in enumerate(todo):
+            k, r = sw.job(j)
+            info = sw.run_job(k, r, out).info()
+            print("%-8s %.4g  r=%d  fragments=%d  (%d/%d, %.0f s)" % (
+                loading, info["control"], r, info["n_fragments"], n + 1, len(todo), time.time() - t0),
+                file=sys.stderr)
+    tmp = os.path.join(a.data, "sweep.json.tmp")
     with open(tmp, "w") as f:
-        json.dump({"nodes": a.nodes, "realizations": a.realizations, "runs": runs, "sim": sim_kw}, f)
-    os.replace(tmp, a.data)
-    print("wrote %s (%d runs, %.0f s)" % (a.data, len(runs), time.time() - t0))
+        json.dump(defs, f, indent=1)
+    os.replace(tmp, os.path.join(a.data, "sweep.json"))
+    print("sweeps in %s (%.0f s)" % (a.data, time.time() - t0))
 
 
 if __name__ == "__main__":
