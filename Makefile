@@ -212,6 +212,7 @@ abi-check: lib
 
 # The paper's figures from library output (docs/figures/*.png), small defaults.
 figures: lib
+	rm -rf $(B)/figures/sweep  # cached sweeps would hide changes to the simulation
 	sh examples/python/make_figures.sh $(B)
 
 docs:
