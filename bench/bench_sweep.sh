@@ -12,7 +12,7 @@ SWEEP=$B/bin/sf-sweep
 [ -x "$SWEEP" ] || { echo "bench_sweep: $SWEEP missing"; exit 1; }
 W=$(mktemp -d "${TMPDIR:-/tmp}/sf-sweep-bench.XXXXXX")
 trap 'rm -rf "$W"' EXIT
-N=${SF_BENCH_SWEEP_NODES:-2000}
+N=${SF_BENCH_SWEEP_NODES:-3000}
 ARGS="--load impact --values 0.03:0.3:8:log --realizations 3 --nodes $N --seed 3 --threads 1
       --dt-safety 0.3 --t-max 13.3 --quiet-time 4.4 --bootstrap 20"
 JOBS=24
@@ -38,11 +38,14 @@ awk -v j=$JOBS -v a="$t1" -v b="$t2" -v u1="$(busy "$W/w1" "$t1" 1)" -v u2="$(bu
 if command -v mpicc > /dev/null 2>&1 && command -v mpirun > /dev/null 2>&1; then
     mpicc -std=c11 -O2 -D_POSIX_C_SOURCE=200809L -DSF_USE_MPI -Iinclude examples/sf-sweep.c \
         -o "$W/sf-sweep-mpi" -L"$B/lib" -lshellfrag -Wl,-rpath,"$(cd "$B/lib" && pwd)" -lm || exit 1
-    t3=$(run "mpirun -np 2" "$W/mpi" mpirun --allow-run-as-root --oversubscribe -np 2 "$W/sf-sweep-mpi")
+    MPIRUN="mpirun --allow-run-as-root --oversubscribe -np 2 $W/sf-sweep-mpi"
+    t3=$(run "mpirun -np 2" "$W/mpi" $MPIRUN)
     cmp -s "$W/w1/order_parameters.csv" "$W/mpi/order_parameters.csv" || { echo "bench_sweep: MPI aggregate differs"; exit 1; }
-    awk -v j=$JOBS -v a="$t1" -v b="$t3" -v u="$(busy "$W/mpi" "$t3" 2)" 'BEGIN {
-        printf "  2 ranks  : %7.3f s  %6.2f jobs/s  busy %s  speed-up %.2fx (target >= 1.8x: %s; MPI start-up included)\n",
-               b, j / b, u, a / b, (a / b >= 1.8 ? "met" : "NOT met") }'
+    t0=$(run "mpirun -np 2, nothing to do" "$W/mpi" $MPIRUN) # start-up, scan and analysis only
+    awk -v j=$JOBS -v a="$t1" -v b="$t3" -v z="$t0" -v u="$(busy "$W/mpi" "$t3" 2)" 'BEGIN {
+        printf "  2 ranks  : %7.3f s  %6.2f jobs/s  busy %s  speed-up %.2fx (target >= 1.8x: %s)\n",
+               b, j / b, u, a / b, (a / b >= 1.8 ? "met" : "NOT met")
+        printf "             of which %.3f s MPI start-up, scan and analysis (a run with nothing to do)\n", z }'
 else
     echo "  2 ranks  : skipped (mpicc/mpirun not installed)"
 fi

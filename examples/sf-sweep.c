@@ -109,7 +109,7 @@ int main(int argc, char **argv)
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
     MPI_Comm_size(MPI_COMM_WORLD, &size);
 #endif
-    unsigned threads = size > 1 || workers > 1 ? 1 : c.sim.threads; /* a core per job */
+    unsigned threads = c.sim.threads ? c.sim.threads : size > 1 || workers > 1; /* 1 per job */
     if (rank == 0) {
         if (mkdir(c.out, 0777) != 0 && errno != EEXIST) {
             fprintf(stderr, "sf-sweep: cannot create %s: %s\n", c.out, strerror(errno));

@@ -41,9 +41,11 @@ static void critical_window(const sf_sweep_t *sw, const double *rows, size_t g,
             if (rows[i * SF_ENS_NCOL + SF_ENS_MAVG] > rows[kmax * SF_ENS_NCOL + SF_ENS_MAVG])
                 kmax = i;
         co->side = SF_CRITICAL_BOTH;
-        co->xc_lo = rows[(kmax ? kmax - 1 : 0) * SF_ENS_NCOL + SF_ENS_CONTROL];
-        co->xc_hi = rows[(kmax + 1 < g ? kmax + 1 : g - 1) * SF_ENS_NCOL + SF_ENS_CONTROL];
-        if (!(co->xc_hi > co->xc_lo)) co->xc_lo = co->xc_hi = 0;
+        double lo = rows[(kmax ? kmax - 1 : 0) * SF_ENS_NCOL + SF_ENS_CONTROL];
+        double hi = rows[(kmax + 1 < g ? kmax + 1 : g - 1) * SF_ENS_NCOL + SF_ENS_CONTROL];
+        /* strictly between the grid points: no point may sit on x_c (log|x - x_c|) */
+        co->xc_lo = hi > lo ? lo + 1e-3 * (hi - lo) : 0;
+        co->xc_hi = hi > lo ? hi - 1e-3 * (hi - lo) : 0;
         return;
     }
     co->side = SF_CRITICAL_ABOVE;
@@ -55,8 +57,8 @@ static void critical_window(const sf_sweep_t *sw, const double *rows, size_t g,
     double first = rows[(last_intact + 1) * SF_ENS_NCOL + SF_ENS_CONTROL];
     co->x_lo = first;
     co->x_hi = rows[(g - 1) * SF_ENS_NCOL + SF_ENS_CONTROL];
-    co->xc_lo = lo;
-    co->xc_hi = first - 1e-9 * (first - lo);
+    co->xc_lo = lo + 1e-3 * (first - lo);
+    co->xc_hi = first - 1e-3 * (first - lo);
 }
 
 static void nan_summary(sf_sweep_summary *s)

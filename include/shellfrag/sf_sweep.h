@@ -295,9 +295,11 @@ typedef struct sf_sweep_summary {
  *  atomically: dir/order_parameters.csv (sf_ensemble_copy_order_parameters columns),
  *  dir/realizations.csv (one row per realization), dir/fm.csv (F(m) per control value,
  *  common bins of ratio hist_base), dir/collapse.csv (rescaled curves).
- *  Critical point: impact, side BOTH on M_max/M_tot, x_c searched between the
- *  neighbours of the maximum of <M>; pressure, side ABOVE on the values above the last
- *  one with M_max/M_tot > 0.99, x_c searched between that one and the next. Collapse:
+ *  Critical point (x_c from M_max/M_tot, gamma from <M>; sf_ensemble_fit_critical):
+ *  impact, side BOTH, x_c searched strictly between the neighbours of the maximum of
+ *  <M> (0.1% of the interval kept clear at each end); pressure, side ABOVE on the values
+ *  above the last one with M_max/M_tot > 0.99, x_c searched strictly between that value
+ *  and the next. Collapse:
  *  the curves above x_c (all curves if the critical fit failed). A failed fit is not an
  *  error: its status goes to the summary.
  *  @return SF_OK, SF_EINVAL (NULL), SF_ESTATE (empty ensemble), SF_EVERSION, SF_ENOMEM or
