@@ -126,6 +126,9 @@ check: check-c check-python
 
 check-c: all $(TEST_BIN) check-exports check-headers
 	$(TEST_BIN)
+ifneq ($(SANITIZE),1)
+	B=$(B) sh tests/sweep_test.sh
+endif
 
 # Only sf_ symbols may be exported (STYLE.md C11).
 check-exports: $(SO_REAL)
