@@ -268,7 +268,7 @@ START_TEST(ledger_balance)
     switch (_i) {
     case 1: o.p0 = 0.01; o.pressure_mode = SF_PRESSURE_INTACT; o.v0 = 0.02; break;
     case 2: o.bending = 1; o.thickness = 0.05; o.theta_c = 0.05; break;
-    case 3: o.wall = 1; o.wall_speed = 0.05; o.v0 = 0.01; break;
+    case 3: o.wall = 1; o.wall_speed = 0.05; break;
     case 4: o.threshold_rule = SF_THRESHOLD_WEIBULL; o.p0 = 0.02; o.pressure_mode = SF_PRESSURE_PULSE; o.pulse_duration = 0.5; o.v0 = 0; break;
     default: break;
     }
