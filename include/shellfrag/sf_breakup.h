@@ -102,6 +102,8 @@ typedef struct sf_breakup_options {
  *  @since 0.1.0 */
 SF_API SF_NODISCARD int sf_breakup_options_default(sf_breakup_options *opts,
                                                    size_t struct_size);
+/** Fill the sf_breakup_options at @p p with defaults: sf_breakup_options_default(p,
+ *  sizeof *p); evaluates to its status code. */
 #define SF_BREAKUP_OPTIONS_DEFAULT(p) sf_breakup_options_default((p), sizeof *(p))
 
 /** Create a model with validated options (nothing is simulated yet).
@@ -143,21 +145,25 @@ typedef struct sf_breakup_results {
     double tau_err;          /**< its standard error */
     double tau_theory;       /**< 2 + ln p / ln 2 */
     double alpha_shape;      /**< <m> ~ R_g^alpha, fitted in the R_g window */
-    double alpha_shape_err;
+    double alpha_shape_err;  /**< standard error of alpha_shape */
     double beta_small_s;     /**< f(S) ~ S^-beta in the small-S window */
-    double beta_small_s_err;
+    double beta_small_s_err; /**< standard error of beta_small_s */
     double beta_large_s;     /**< f(S) ~ S^-beta in the large-S window */
-    double beta_large_s_err;
+    double beta_large_s_err; /**< standard error of beta_large_s */
     double mass_initial;     /**< total initial mass */
     double mass_final;       /**< total final mass (from exact integer sums: equal to
                                   mass_initial) */
     double wall_seconds;     /**< wall-clock time of sf_breakup_run() (not reproducible) */
-    double fit_m_min, fit_m_max;   /**< windows actually used */
-    double fit_rg_min, fit_rg_max;
-    uint32_t tau_bins;          /**< bins used by each fit */
-    uint32_t alpha_bins;
-    uint32_t beta_small_bins;
-    uint32_t beta_large_bins;
+    /** tau fit window actually used (bin centres of m), lower end: the option or its
+     *  automatic value */
+    double fit_m_min, fit_m_max;   /**< tau fit window actually used, upper end */
+    /** alpha_shape fit window of R_g actually used, lower end */
+    double fit_rg_min, fit_rg_max; /**< alpha_shape fit window of R_g actually used,
+                                        upper end */
+    uint32_t tau_bins;          /**< bins used by the tau fit */
+    uint32_t alpha_bins;        /**< bins used by the alpha_shape fit */
+    uint32_t beta_small_bins;   /**< bins used by the small-S beta fit */
+    uint32_t beta_large_bins;   /**< bins used by the large-S beta fit */
 } sf_breakup_results;
 
 /** Copy the results of the last run into @p out (whose struct_size the caller sets).
@@ -177,6 +183,7 @@ enum sf_breakup_table {
      *  (NaN where the count is 0) */
     SF_BREAKUP_TABLE_MEAN_MASS = 3
 };
+/** Number of columns (doubles per row) of every sf_breakup_copy_table() table. */
 #define SF_BREAKUP_TABLE_COLS 5
 
 /** Copy a table, row-major [n][SF_BREAKUP_TABLE_COLS] doubles, rows from the first to the

@@ -89,7 +89,8 @@ enum sf_status {
 #define SF__STATUS_ENUM(name, value, text) name = value,
     SF_STATUS_MAP(SF__STATUS_ENUM)
 #undef SF__STATUS_ENUM
-    SF_STATUS_LAST_ = -12
+    SF_STATUS_LAST_ = -12 /**< equals the last (most negative) code of SF_STATUS_MAP;
+                               not a status of its own */
 };
 
 /** Static English text for a status code; never NULL ("unknown status" for others).
@@ -133,8 +134,13 @@ typedef struct sf_progress {
  *  const accessors may be used on the handle inside it. */
 typedef int (*sf_progress_fn)(const sf_progress *p, void *user);
 
-/** Log levels for sf_log_fn. */
-enum sf_log_level { SF_LOG_ERROR = 0, SF_LOG_WARN = 1, SF_LOG_INFO = 2, SF_LOG_DEBUG = 3 };
+/** Log levels for sf_log_fn (the @p level argument), most severe first. */
+enum sf_log_level {
+    SF_LOG_ERROR = 0, /**< an error */
+    SF_LOG_WARN = 1,  /**< a warning */
+    SF_LOG_INFO = 2,  /**< information */
+    SF_LOG_DEBUG = 3  /**< debugging detail */
+};
 
 /** Logger: receives one line without newline. It must not call the library. */
 typedef void (*sf_log_fn)(int level, const char *msg, void *user);

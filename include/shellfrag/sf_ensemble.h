@@ -62,6 +62,8 @@ typedef struct sf_ensemble_options {
  *  @return SF_OK, SF_EINVAL (NULL) or SF_EVERSION. @since 0.1.0 */
 SF_API SF_NODISCARD int sf_ensemble_options_default(sf_ensemble_options *opts,
                                                     size_t struct_size);
+/** Fill the sf_ensemble_options at @p p with defaults: sf_ensemble_options_default(p,
+ *  sizeof *p); evaluates to its status code. */
 #define SF_ENSEMBLE_OPTIONS_DEFAULT(p) sf_ensemble_options_default((p), sizeof *(p))
 
 /** Create an empty ensemble.
@@ -136,7 +138,7 @@ enum sf_ensemble_real_column {
     SF_ENS_REAL_MAVG_ALL = 6,  /**< M2/M1 over all fragments */
     SF_ENS_REAL_DUST_FRAC = 7, /**< dust mass / M_tot */
     SF_ENS_REAL_MTOT = 8,      /**< M_tot */
-    SF_ENS_REAL_NCOL = 9
+    SF_ENS_REAL_NCOL = 9       /**< number of columns of a row */
 };
 
 /** Copy one row per realization in increasing (control, id) order.
@@ -154,22 +156,22 @@ enum sf_ensemble_column {
     SF_ENS_CONTROL = 0,       /**< control value */
     SF_ENS_N = 1,             /**< realizations */
     SF_ENS_MMAX = 2,          /**< <M_max / M_tot> */
-    SF_ENS_MMAX_ERR = 3,
+    SF_ENS_MMAX_ERR = 3,      /**< standard error of the SF_ENS_MMAX mean */
     SF_ENS_M2ND = 4,          /**< <second largest / M_tot> */
-    SF_ENS_M2ND_ERR = 5,
+    SF_ENS_M2ND_ERR = 5,      /**< standard error of the SF_ENS_M2ND mean */
     SF_ENS_NFRAG = 6,         /**< <number of fragments> */
-    SF_ENS_NFRAG_ERR = 7,
+    SF_ENS_NFRAG_ERR = 7,     /**< standard error of the SF_ENS_NFRAG mean */
     SF_ENS_NDUST = 8,         /**< <number of dust fragments> */
-    SF_ENS_NDUST_ERR = 9,
+    SF_ENS_NDUST_ERR = 9,     /**< standard error of the SF_ENS_NDUST mean */
     SF_ENS_MAVG = 10,         /**< <M> averaged over realizations (include_largest) */
-    SF_ENS_MAVG_ERR = 11,
+    SF_ENS_MAVG_ERR = 11,     /**< standard error of the SF_ENS_MAVG mean */
     SF_ENS_MAVG_ALL = 12,     /**< M2/M1 over all fragments, averaged */
-    SF_ENS_MAVG_ALL_ERR = 13,
+    SF_ENS_MAVG_ALL_ERR = 13, /**< standard error of the SF_ENS_MAVG_ALL mean */
     SF_ENS_DUST_FRAC = 14,    /**< <dust mass / M_tot> */
-    SF_ENS_DUST_FRAC_ERR = 15,
+    SF_ENS_DUST_FRAC_ERR = 15, /**< standard error of the SF_ENS_DUST_FRAC mean */
     SF_ENS_MTOT = 16,         /**< <M_tot> */
-    SF_ENS_MTOT_ERR = 17,
-    SF_ENS_NCOL = 18
+    SF_ENS_MTOT_ERR = 17,     /**< standard error of the SF_ENS_MTOT mean */
+    SF_ENS_NCOL = 18          /**< number of columns of a row */
 };
 
 /** Means and standard errors of the order parameters, one row per control value in
@@ -268,13 +270,19 @@ typedef struct sf_ensemble_critical_options {
     uint32_t n_bootstrap; /**< bootstrap replicates of each fit; default 200 */
     uint32_t flags;       /**< 0 (reserved) */
     uint64_t seed;        /**< bootstrap seed; default 1 */
-    double xc_lo, xc_hi;  /**< x_c search bracket; both 0 = automatic (sf_critical_options) */
-    double x_lo, x_hi;    /**< control values used: x_lo <= x <= x_hi; both 0 = all */
+    /** lower end of the x_c search bracket; xc_lo = xc_hi = 0: automatic (as
+     *  sf_critical_options) */
+    double xc_lo, xc_hi;  /**< upper end of the x_c search bracket */
+    /** lowest control value used (x_lo <= x <= x_hi); x_lo = x_hi = 0: all; else finite,
+     *  x_lo <= x_hi */
+    double x_lo, x_hi;    /**< highest control value used */
 } sf_ensemble_critical_options;
 
 /** @since 0.1.0 @return SF_OK, SF_EINVAL or SF_EVERSION. */
 SF_API SF_NODISCARD int sf_ensemble_critical_options_default(sf_ensemble_critical_options *opts,
                                                              size_t struct_size);
+/** Fill the sf_ensemble_critical_options at @p p with defaults:
+ *  sf_ensemble_critical_options_default(p, sizeof *p); evaluates to its status code. */
 #define SF_ENSEMBLE_CRITICAL_OPTIONS_DEFAULT(p) \
     sf_ensemble_critical_options_default((p), sizeof *(p))
 
@@ -295,14 +303,24 @@ typedef struct sf_critical_exponents {
                                  are 0; the message is in sf_last_error()) */
     uint32_t n_bootstrap;   /**< successful bootstrap replicates of the M_max fit */
     uint32_t flags;         /**< 0 */
-    double xc, xc_err;                 /**< x_c from M_max/M_tot */
-    double alpha_mmax, alpha_mmax_err; /**< above x_c; 0 if side is BELOW */
-    double beta_mmax, beta_mmax_err;   /**< below x_c; 0 if side is ABOVE */
+    /** x_c from M_max/M_tot */
+    double xc, xc_err;                 /**< bootstrap standard deviation of xc */
+    /** alpha_mmax: M_max/M_tot ~ (x - x_c)^-alpha_mmax above x_c; 0 if side is BELOW */
+    double alpha_mmax, alpha_mmax_err; /**< bootstrap standard deviation of alpha_mmax */
+    /** beta_mmax: M_max/M_tot ~ (x_c - x)^beta_mmax below x_c; 0 if side is ABOVE */
+    double beta_mmax, beta_mmax_err;   /**< bootstrap standard deviation of beta_mmax */
     double chi2_dof_mmax;              /**< linearity measure at x_c (sf_critical_fit) */
-    double xc_mavg, xc_mavg_err;       /**< x_c found from <M> alone */
-    double gamma_mavg, gamma_mavg_err; /**< above x_c (below for side BELOW) */
-    double gamma_mavg_below, gamma_mavg_below_err; /**< below x_c, side BOTH only */
-    double chi2_dof_mavg;
+    /** x_c found from <M> alone (0 unless mavg_status is SF_OK) */
+    double xc_mavg, xc_mavg_err;       /**< bootstrap standard deviation of xc_mavg */
+    /** gamma_mavg: <M> ~ |x - x_c|^-gamma_mavg above x_c (below for side BELOW), x_c
+     *  being xc_mavg; 0 unless mavg_status is SF_OK */
+    double gamma_mavg, gamma_mavg_err; /**< bootstrap standard deviation of gamma_mavg */
+    /** gamma_mavg below x_c, side BOTH only (else 0) */
+    double gamma_mavg_below, gamma_mavg_below_err; /**< bootstrap standard deviation of
+                                                        gamma_mavg_below */
+    double chi2_dof_mavg;              /**< linearity measure of the <M> fit at xc_mavg
+                                            (sf_critical_fit); 0 unless mavg_status is
+                                            SF_OK */
 } sf_critical_exponents;
 
 /** Critical point of the ensemble: sf_stats_fit_critical() on the means of M_max/M_tot
@@ -322,7 +340,7 @@ enum sf_collapse_column {
     SF_COLLAPSE_F = 2,       /**< F(m) */
     SF_COLLAPSE_X = 3,       /**< m / <M> */
     SF_COLLAPSE_Y = 4,       /**< F(m) <M>^delta_collapse */
-    SF_COLLAPSE_NCOL = 5
+    SF_COLLAPSE_NCOL = 5     /**< number of columns of a row */
 };
 
 /** Data collapse: F(m) of every control value in [x_lo, x_hi] (both 0 = all) with

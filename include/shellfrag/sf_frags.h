@@ -57,6 +57,8 @@ typedef struct sf_frags_options {
  *  @return SF_OK, SF_EINVAL (NULL) or SF_EVERSION if struct_size is unknown.
  *  @since 0.1.0 */
 SF_API SF_NODISCARD int sf_frags_options_default(sf_frags_options *opts, size_t struct_size);
+/** Fill the sf_frags_options at @p p with defaults: sf_frags_options_default(p,
+ *  sizeof *p); evaluates to its status code. */
 #define SF_FRAGS_OPTIONS_DEFAULT(p) sf_frags_options_default((p), sizeof *(p))
 
 /** Fragments of a broken mesh (a simulation's state).

@@ -193,9 +193,12 @@ typedef struct sf_image_summary {
     uint64_t foreground_pixels; /**< all foreground pixels */
     uint64_t fragment_pixels;   /**< pixels in kept fragments */
     double mass_fraction;    /**< fragment_pixels / foreground_pixels (NaN if none) */
-    double tau, tau_err;     /**< F(m) ~ m^-tau, standard error */
-    double alpha, alpha_err; /**< <m> ~ R_g^alpha */
-    double beta, beta_err;   /**< f(S) ~ S^-beta beyond the peak of f(S) */
+    /** exponent of F(m) ~ m^-tau (NaN if not fitted) */
+    double tau, tau_err;     /**< standard error of tau */
+    /** exponent of <m> ~ R_g^alpha (NaN if not fitted) */
+    double alpha, alpha_err; /**< standard error of alpha */
+    /** exponent of f(S) ~ S^-beta beyond the peak of f(S) (NaN if not fitted) */
+    double beta, beta_err;   /**< standard error of beta */
     double wall_s;           /**< wall-clock time of the analysis, seconds (a report,
                                   not a result) */
     uint32_t fit_failed;     /**< bit 0: tau, bit 1: alpha, bit 2: beta could not be fitted */
@@ -218,9 +221,13 @@ typedef struct sf_image_fragment {
     double perimeter;         /**< corner-count estimator * pixel_size (see @file) */
     double rg;                /**< radius of gyration * pixel_size */
     double shape;             /**< S = rg * perimeter / mass */
-    double cx, cy;            /**< centroid (pixel centres at integer + 0) * pixel_size */
-    uint32_t xmin, ymin;      /**< bounding box, pixels, inclusive */
-    uint32_t xmax, ymax;      /**< bounding box, pixels, inclusive */
+    /** centroid x (column index, left column 0; pixel centres at integer + 0) times
+     *  pixel_size */
+    double cx, cy;            /**< centroid y (row index, top row 0) * pixel_size */
+    /** bounding box: smallest column index x, pixels, inclusive */
+    uint32_t xmin, ymin;      /**< bounding box: smallest row index y, pixels, inclusive */
+    /** bounding box: largest column index x, pixels, inclusive */
+    uint32_t xmax, ymax;      /**< bounding box: largest row index y, pixels, inclusive */
     uint32_t touches_border;  /**< 1 if a pixel lies on the image border */
     uint32_t flags;           /**< 0 */
 } sf_image_fragment;

@@ -74,6 +74,8 @@ typedef struct sf_hist_options {
 
 /** @since 0.1.0 @return SF_OK, SF_EINVAL or SF_EVERSION. */
 SF_API SF_NODISCARD int sf_hist_options_default(sf_hist_options *opts, size_t struct_size);
+/** Fill the sf_hist_options at @p p with defaults: sf_hist_options_default(p,
+ *  sizeof *p); evaluates to its status code. */
 #define SF_HIST_OPTIONS_DEFAULT(p) sf_hist_options_default((p), sizeof *(p))
 
 /** Columns of a histogram row (sf_stats_histogram). */
@@ -84,7 +86,7 @@ enum sf_hist_column {
     SF_HIST_COUNT = 3,   /**< values in the bin (all realizations) */
     SF_HIST_DENSITY = 4, /**< count / (width * n_realizations): F(m) */
     SF_HIST_ERR = 5,     /**< Poisson error of the density, sqrt(count) / (width n_r) */
-    SF_HIST_NCOL = 6
+    SF_HIST_NCOL = 6     /**< number of columns of a row */
 };
 
 /** Log-binned density of positive values (F(m) of fragment masses, f(S) of shapes):
@@ -106,7 +108,7 @@ enum sf_binned_column {
     SF_BINNED_XMEAN = 2,  /**< mean x in the bin */
     SF_BINNED_MEAN = 3,   /**< mean y in the bin */
     SF_BINNED_ERR = 4,    /**< standard error of the mean y (0 with one point) */
-    SF_BINNED_NCOL = 5
+    SF_BINNED_NCOL = 5    /**< number of columns of a row */
 };
 
 /** Mean of y on logarithmic bins of x (e.g. <m> against R_g, Fig. 3A). Only non-empty
@@ -169,6 +171,8 @@ typedef struct sf_powerlaw_options {
 /** @since 0.1.0 @return SF_OK, SF_EINVAL or SF_EVERSION. */
 SF_API SF_NODISCARD int sf_powerlaw_options_default(sf_powerlaw_options *opts,
                                                     size_t struct_size);
+/** Fill the sf_powerlaw_options at @p p with defaults: sf_powerlaw_options_default(p,
+ *  sizeof *p); evaluates to its status code. */
 #define SF_POWERLAW_OPTIONS_DEFAULT(p) sf_powerlaw_options_default((p), sizeof *(p))
 
 /** Result of a power-law fit. Append-only; the caller sets struct_size. */
@@ -205,8 +209,10 @@ SF_API SF_NODISCARD int sf_stats_fit_powerlaw(const double *x, size_t n,
 typedef struct sf_cutoff_fit {
     uint32_t struct_size; /**< set by the caller to sizeof(sf_cutoff_fit) */
     uint32_t n_used;      /**< values (MLE) or bins (least squares) used */
-    double tau, tau_err;       /**< exponent and standard error */
-    double m_star, m_star_err; /**< cut-off mass and standard error */
+    /** exponent tau */
+    double tau, tau_err;       /**< standard error of tau */
+    /** cut-off mass m_star (same unit as the data) */
+    double m_star, m_star_err; /**< standard error of m_star */
     double amplitude;     /**< A of F(m) = A m^-tau exp(-m/m_star) (least squares), or
                                the normalisation of p(m) over m >= xmin (MLE) */
     double loglik;        /**< log-likelihood (MLE); residual sum of squares (LS) */
@@ -255,14 +261,17 @@ typedef struct sf_critical_options {
     uint32_t n_bootstrap; /**< bootstrap replicates for the errors; default 200 */
     uint32_t flags;       /**< 0 (reserved) */
     uint64_t seed;        /**< bootstrap seed; default 1 */
-    double xc_lo, xc_hi;  /**< search bracket for x_c; both 0 = automatic (ABOVE:
-                               [min x - span, min x); BELOW: (max x, max x + span];
-                               BOTH: [min x, max x]) */
+    /** lower end of the search bracket for x_c; xc_lo = xc_hi = 0: automatic (ABOVE:
+     *  [min x - span, min x); BELOW: (max x, max x + span]; BOTH: [min x, max x];
+     *  span = max x - min x) */
+    double xc_lo, xc_hi;  /**< upper end of the search bracket for x_c */
 } sf_critical_options;
 
 /** @since 0.1.0 @return SF_OK, SF_EINVAL or SF_EVERSION. */
 SF_API SF_NODISCARD int sf_critical_options_default(sf_critical_options *opts,
                                                     size_t struct_size);
+/** Fill the sf_critical_options at @p p with defaults: sf_critical_options_default(p,
+ *  sizeof *p); evaluates to its status code. */
 #define SF_CRITICAL_OPTIONS_DEFAULT(p) sf_critical_options_default((p), sizeof *(p))
 
 /** Result of a critical-point fit: y ~ |x - x_c|^(-exponent) on each side.
@@ -274,9 +283,14 @@ typedef struct sf_critical_fit {
     uint32_t n_above;     /**< points used above x_c */
     uint32_t n_below;     /**< points used below x_c */
     uint32_t n_bootstrap; /**< successful bootstrap replicates */
-    double xc, xc_err;    /**< critical point, bootstrap standard deviation */
-    double exponent_above, exponent_above_err; /**< 0 if no side above */
-    double exponent_below, exponent_below_err; /**< 0 if no side below */
+    /** critical point x_c */
+    double xc, xc_err;    /**< bootstrap standard deviation of xc */
+    /** exponent of y ~ (x - x_c)^(-exponent_above) above x_c; 0 if no side above */
+    double exponent_above, exponent_above_err; /**< bootstrap standard deviation of
+                                                    exponent_above (0 if no side above) */
+    /** exponent of y ~ (x_c - x)^(-exponent_below) below x_c; 0 if no side below */
+    double exponent_below, exponent_below_err; /**< bootstrap standard deviation of
+                                                    exponent_below (0 if no side below) */
     double chi2_dof;      /**< linearity measure minimised: weighted residual sum of
                                squares of the line(s) in log-log per degree of freedom */
 } sf_critical_fit;

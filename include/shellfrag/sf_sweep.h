@@ -78,6 +78,8 @@ typedef struct sf_sweep_options {
 /** Fill @p opts with defaults; pass sizeof(*opts) as @p struct_size.
  *  @return SF_OK, SF_EINVAL (NULL) or SF_EVERSION. @since 0.1.0 */
 SF_API SF_NODISCARD int sf_sweep_options_default(sf_sweep_options *opts, size_t struct_size);
+/** Fill the sf_sweep_options at @p p with defaults: sf_sweep_options_default(p,
+ *  sizeof *p); evaluates to its status code. */
 #define SF_SWEEP_OPTIONS_DEFAULT(p) sf_sweep_options_default((p), sizeof *(p))
 
 /** Seed of realization @p r of value index @p k: a chain of splitmix64 finalisers,
@@ -175,10 +177,19 @@ SF_API SF_NODISCARD int sf_sweep_result_info(const sf_sweep_result_t *res, sf_sw
 
 /** Borrowed per-fragment arrays of @p res ([n] each, n = fragments, in the fragment
  *  order of sf_frags: decreasing mass); valid until sf_sweep_result_free(). NULL for a
- *  NULL result. @since 0.1.0 */
+ *  NULL result. This one: the fragment masses (sf_frags_masses()).
+ *  @param[out] n_out number of fragments (0 for a NULL result), or NULL (not wanted)
+ *  @since 0.1.0 */
 SF_API const double *sf_sweep_result_masses(const sf_sweep_result_t *res, size_t *n_out);
+/** Borrowed node counts per fragment (sf_frags_node_counts()); array, order, lifetime
+ *  and @p n_out as sf_sweep_result_masses(). @since 0.1.0 */
 SF_API const uint32_t *sf_sweep_result_node_counts(const sf_sweep_result_t *res, size_t *n_out);
+/** Borrowed radii of gyration per fragment in the initial configuration
+ *  (sf_frags_rg_initial()); array, order, lifetime and @p n_out as
+ *  sf_sweep_result_masses(). @since 0.1.0 */
 SF_API const double *sf_sweep_result_rg(const sf_sweep_result_t *res, size_t *n_out);
+/** Borrowed shape parameters S per fragment (sf_frags_shape()); array, order, lifetime
+ *  and @p n_out as sf_sweep_result_masses(). @since 0.1.0 */
 SF_API const double *sf_sweep_result_shape(const sf_sweep_result_t *res, size_t *n_out);
 
 /** Write @p res to @p path (format in the file comment), atomically: a temporary file
@@ -283,12 +294,22 @@ typedef struct sf_sweep_summary {
     int32_t collapse_status;  /**< SF_OK or the error of the collapse fit */
     uint32_t n_points;        /**< control values used by the critical fit */
     uint32_t n_curves;        /**< control values in the collapse window with <M> > 0 */
-    double xc, xc_err;        /**< E_c or P_c (from M_max/M_tot) */
-    double alpha_mmax, alpha_mmax_err; /**< M_max/M_tot ~ (x - x_c)^-alpha above x_c */
-    double beta_mmax, beta_mmax_err;   /**< ~ (x_c - x)^beta below (impact; else NaN) */
-    double gamma_mavg, gamma_mavg_err; /**< <M> ~ |x - x_c|^-gamma above x_c */
-    double gamma_mavg_below, gamma_mavg_below_err; /**< below x_c (impact; else NaN) */
-    double delta_collapse, delta_collapse_err;     /**< F(m) <M>^delta collapse above x_c */
+    /** critical point x_c, E_c or P_c (from M_max/M_tot) */
+    double xc, xc_err;        /**< bootstrap standard deviation of xc */
+    /** M_max/M_tot ~ (x - x_c)^-alpha above x_c */
+    double alpha_mmax, alpha_mmax_err; /**< bootstrap standard deviation of alpha_mmax */
+    /** M_max/M_tot ~ (x_c - x)^beta below x_c (impact; else NaN) */
+    double beta_mmax, beta_mmax_err;   /**< bootstrap standard deviation of beta_mmax */
+    /** <M> ~ |x - x_c|^-gamma above x_c (x_c of the <M> fit itself,
+     *  sf_critical_exponents.xc_mavg) */
+    double gamma_mavg, gamma_mavg_err; /**< bootstrap standard deviation of gamma_mavg */
+    /** gamma_mavg below x_c (impact; else NaN) */
+    double gamma_mavg_below, gamma_mavg_below_err; /**< bootstrap standard deviation of
+                                                        gamma_mavg_below */
+    /** delta that best collapses F(m) <M>^delta against m / <M> for the curves above
+     *  x_c, all curves if the critical fit failed (sf_ensemble_fit_collapse()) */
+    double delta_collapse, delta_collapse_err;     /**< standard error of delta_collapse
+                                                        (sf_collapse_fit.delta_err) */
 } sf_sweep_summary;
 
 /** Fits of the sweep's ensemble and (if @p dir is not NULL) its tables, each written
