@@ -201,7 +201,7 @@ uninstall:
 # ---- ABI ---------------------------------------------------------------------------
 ABI_BASELINE = abi/libshellfrag-0.1.0.abi
 abi-dump: lib
-	abidw --headers-dir include/shellfrag --out-file $(ABI_BASELINE) $(SO_REAL)
+	abidw --headers-dir include/shellfrag --drop-private-types --no-comp-dir-path --no-corpus-path --short-locs --out-file $(ABI_BASELINE) $(SO_REAL)
 
 # abidiff: bit 8 = incompatible change; additions exit 4 and pass (STYLE.md C11).
 abi-check: lib
