@@ -147,6 +147,7 @@ typedef struct sf_sim_options {
 /** Fill @p opts with defaults; pass sizeof(*opts) as @p struct_size.
  *  @return SF_OK, SF_EINVAL (NULL) or SF_EVERSION (unknown struct_size). @since 0.1.0 */
 SF_API SF_NODISCARD int sf_sim_options_default(sf_sim_options *opts, size_t struct_size);
+/** Fill a local sf_sim_options with defaults: SF_SIM_OPTIONS_DEFAULT(&opts). */
 #define SF_SIM_OPTIONS_DEFAULT(p) sf_sim_options_default((p), sizeof *(p))
 
 /**
@@ -227,12 +228,17 @@ SF_API SF_NODISCARD int sf_sim_write_vtp(const sf_sim_t *sim, const char *path,
  *  the handle, valid until the next call on it. @since 0.1.0 */
 SF_API const char *sf_sim_errmsg(const sf_sim_t *sim);
 
-/** Counts and clocks. @since 0.1.0 */
+/** Number of nodes (0 for NULL). @since 0.1.0 */
 SF_API size_t sf_sim_n_nodes(const sf_sim_t *sim);
+/** Number of springs, broken ones included (0 for NULL). @since 0.1.0 */
 SF_API size_t sf_sim_n_springs(const sf_sim_t *sim);
+/** Number of broken springs (0 for NULL). @since 0.1.0 */
 SF_API size_t sf_sim_n_broken(const sf_sim_t *sim);
+/** Steps done since the start (0 for NULL). @since 0.1.0 */
 SF_API uint64_t sf_sim_steps(const sf_sim_t *sim);
+/** Simulated time, steps * dt (0 for NULL). @since 0.1.0 */
 SF_API double sf_sim_time(const sf_sim_t *sim);
+/** The time step in use (0 for NULL). @since 0.1.0 */
 SF_API double sf_sim_dt(const sf_sim_t *sim);
 /** The stability limit 2/omega_max (omega_max includes dashpots, hinges and the wall).
  *  @since 0.1.0 */
@@ -252,9 +258,14 @@ SF_API const uint8_t *sf_sim_broken(const sf_sim_t *sim, size_t *n_out);
 /** Borrowed node masses [n]. @since 0.1.0 */
 SF_API const double *sf_sim_masses(const sf_sim_t *sim, size_t *n_out);
 
-/** Set positions / velocities [n][3] (finite, n = nodes). Forces are recomputed; the
- *  energy change goes to the ledger's input. @return SF_OK or SF_EINVAL. @since 0.1.0 */
+/** Set the positions [n][3] (finite, n = nodes; copied). Forces are recomputed (springs
+ *  over threshold break); the change of energy goes to the ledger's input.
+ *  @return SF_OK or SF_EINVAL (NULL, wrong n, non-finite value: nothing changed).
+ *  @since 0.1.0 */
 SF_API SF_NODISCARD int sf_sim_set_positions(sf_sim_t *sim, const double *x, size_t n);
+/** Set the velocities [n][3] (finite, n = nodes; copied); the change of kinetic energy
+ *  goes to the ledger's input. @return SF_OK or SF_EINVAL (nothing changed).
+ *  @since 0.1.0 */
 SF_API SF_NODISCARD int sf_sim_set_velocities(sf_sim_t *sim, const double *v, size_t n);
 
 /** Energy ledger. balance = kinetic + elastic + hinge + wall + damped + broken - work
