@@ -6,6 +6,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <errno.h>
+#include <sys/stat.h>
 
 #include "shellfrag.h"
 
@@ -52,7 +54,12 @@ static int sim_flag(run_cfg *c, int argc, char **argv, int *i)
     if (!a) return 0;
     int ok = 1, isnum = num(a, &x);
     if (!strcmp(f, "--nodes")) { ok = isnum && x >= 4; c->mesh.n_points = (uint32_t)x; }
-    else if (!strcmp(f, "--seed")) { ok = isnum && x >= 0; c->mesh.seed = c->sim.seed = (uint64_t)x; }
+    else if (!strcmp(f, "--seed")) { /* exact 64-bit: sweep seeds exceed 2^53 */
+        char *end;
+        unsigned long long sd = strtoull(a, &end, 10);
+        ok = end != a && *end == 0 && a[0] != '-';
+        c->mesh.seed = c->sim.seed = (uint64_t)sd;
+    }
     else if (!strcmp(f, "--threads")) { ok = isnum && x >= 0; c->sim.threads = (uint32_t)x; }
     else if (!strcmp(f, "--steps")) { ok = isnum && x >= 1; c->steps = (unsigned long long)x; }
     else if (!strcmp(f, "--vtp-every")) { ok = isnum && x >= 0; c->vtp_every = (unsigned long long)x; }
@@ -117,6 +124,10 @@ static int run_and_report(run_cfg *c, const char *name)
     if ((rc = sf_sim_create(&sim, mesh, &c->sim))) { sf_mesh_free(mesh); return fail("sf_sim_create", rc); }
     unsigned long long every = c->progress_every ? c->progress_every : (c->steps ? c->steps / 50 + 1 : 200);
     if ((rc = sf_sim_set_progress(sim, every, bar, NULL))) return fail("sf_sim_set_progress", rc);
+    if (c->out && mkdir(c->out, 0777) != 0 && errno != EEXIST) {
+        fprintf(stderr, "%s: cannot create %s: %s\n", name, c->out, strerror(errno));
+        return 1;
+    }
     if (c->out && (rc = sf_sim_set_output(sim, c->out, c->vtp_every, every)))
         return fail("sf_sim_set_output", rc);
     double ts = now_s();
