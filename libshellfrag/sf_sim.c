@@ -162,6 +162,9 @@ static int set_state(sf_sim_t *s, double *dst, const double *src, size_t n, cons
 {
     if (!s) return sf__fail(NULL, SF_EINVAL, "%s: sim is NULL", what);
     s->errmsg[0] = 0;
+    if (s->diverged)
+        return sf__fail(s->errmsg, SF_ESTATE, "%s: the state diverged at step %llu", what,
+                        (unsigned long long)s->steps);
     if (!src) return sf__fail(s->errmsg, SF_EINVAL, "%s: array is NULL", what);
     if (n != s->n) return sf__fail(s->errmsg, SF_EINVAL, "%s: n=%zu, need %u", what, n, s->n);
     for (size_t i = 0; i < 3 * n; i++)

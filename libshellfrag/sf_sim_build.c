@@ -299,6 +299,15 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
         R = sum / n;
     }
     s->radius = R;
+    /* Runaway bound: no physical motion takes a node a million shell sizes away, while a
+     * diverging state (e.g. pressure on the ever larger triangles between separated
+     * fragments, which grows with their area) passes it some steps before overflowing. */
+    {
+        double ext = R;
+        for (uint32_t i = 0; i < 3 * n; i++)
+            if (fabs(s->x[i]) > ext) ext = fabs(s->x[i]);
+        s->x_limit = 1e6 * ext;
+    }
     s->omega_b = sqrt(2.0 * opt->young / opt->density) / R;
     {
         double Tb = 2.0 * M_PI / s->omega_b;

@@ -24,7 +24,8 @@ typedef struct sf__spring {
  * whose lower node is below lo and upper node inside the block, sorted by id). */
 typedef struct sf__block {
     uint32_t lo, hi, in_lo, in_hi;
-    uint32_t n_cand, pad_;
+    uint32_t n_cand;
+    uint32_t diverged; /* the last drift left a node non-finite or beyond x_limit */
 } sf__block;
 
 struct sf_sim {
@@ -73,6 +74,8 @@ struct sf_sim {
 
     /* state */
     double t, dt, dt_limit, omega_b, radius, z_wall, kwall, t_last_break;
+    double x_limit;    /* runaway bound on |coordinate|: 1e6 times the initial extent */
+    int diverged;      /* a step ran away (SF_EUNSTABLE): every later step is SF_ESTATE */
     uint64_t steps;
     uint64_t n_broken;
     double e_input, w_press, e_broken;

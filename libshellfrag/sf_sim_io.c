@@ -88,6 +88,9 @@ static int write_atomic(char *err, const char *path, const void *a, size_t na, c
 int sf_sim_save(const sf_sim_t *s, const char *path)
 {
     if (!s || !path) return sf__fail(NULL, SF_EINVAL, "sf_sim_save: NULL argument");
+    if (s->diverged)
+        return sf__fail(NULL, SF_ESTATE, "sf_sim_save: the state diverged at step %llu",
+                        (unsigned long long)s->steps);
     wbuf b = {0};
     sf_sim_options o = s->opt;
     o.radius = s->radius;

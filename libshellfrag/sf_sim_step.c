@@ -15,6 +15,7 @@
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC optimize("O3")
 #endif
+#include <float.h>
 #include <omp.h>
 #include <stdlib.h>
 
@@ -424,12 +425,17 @@ static void damped_kick(sf_sim_t *s, const sf__block *B)
     }
 }
 
+/* Half kick and drift of one block. It also flags a diverging state, at the cost of
+ * two compares per coordinate: a position that is NaN or beyond x_limit, or a velocity
+ * that is not finite (a NaN force makes the velocity NaN in the kick, and the position
+ * in the next drift at the latest). */
 static void block_drift(sf_sim_t *s, int b)
 {
-    const sf__block *B = s->blk + b;
-    const double dt = s->dt, h = 0.5 * dt;
+    sf__block *B = s->blk + b;
+    const double dt = s->dt, h = 0.5 * dt, xl = s->x_limit;
     double *restrict x = s->x, *restrict v = s->v;
     const double *restrict f = s->f, *restrict im = s->inv_m;
+    int bad = 0;
     if (s->xprev) memcpy(s->xprev + 3 * B->lo, x + 3 * B->lo, sizeof *x * 3 * (B->hi - B->lo));
     if (s->fd) damped_kick(s, B);
     for (uint32_t i = B->lo; i < B->hi; i++) {
@@ -437,8 +443,38 @@ static void block_drift(sf_sim_t *s, int b)
         for (int d = 0; d < 3; d++) {
             if (!s->fd) v[3 * i + d] += a * f[3 * i + d];
             x[3 * i + d] += dt * v[3 * i + d];
+            bad |= !(fabs(x[3 * i + d]) <= xl) | !(fabs(v[3 * i + d]) <= DBL_MAX);
         }
     }
+    B->diverged = (uint32_t)bad;
+}
+
+static int any_diverged(const sf_sim_t *s)
+{
+    for (int b = 0; b < s->nthreads; b++)
+        if (s->blk[b].diverged) return 1;
+    return 0;
+}
+
+/* The message of a diverged step: the first coordinate (in node order) that ran away. */
+static int diverged_error(sf_sim_t *s)
+{
+    s->diverged = 1;
+    const char *hint = s->opt.p0 > 0 && s->opt.pressure_mode == SF_PRESSURE_ALL
+                           ? "; with pressure_mode ALL the pressure on the triangles between "
+                             "separated fragments grows with their area (try INTACT)"
+                           : "";
+    for (uint32_t i = 0; i < 3 * s->n; i++) {
+        const int bad_x = !(fabs(s->x[i]) <= s->x_limit), bad_v = !(fabs(s->v[i]) <= DBL_MAX);
+        if (!bad_x && !bad_v) continue;
+        return sf__fail(s->errmsg, SF_EUNSTABLE,
+                        "sf_sim: diverged at t=%g (step %llu): node %u %s[%u]=%g, need "
+                        "finite and |x| <= %g%s",
+                        s->t, (unsigned long long)s->steps, i / 3, bad_x ? "position" : "velocity",
+                        i % 3, bad_x ? s->x[i] : s->v[i], s->x_limit, hint);
+    }
+    return sf__fail(s->errmsg, SF_EUNSTABLE, "sf_sim: diverged at t=%g (step %llu)", s->t,
+                    (unsigned long long)s->steps);
 }
 
 static void block_kick(sf_sim_t *s, int b)
@@ -454,7 +490,7 @@ static void block_kick(sf_sim_t *s, int b)
 
 /* One velocity Verlet step. The second half kick is fused into the force loop when no
  * serial force (hinge, pressure) follows and no dashpot reads velocities. */
-static void one_step(sf_sim_t *s)
+static int one_step(sf_sim_t *s)
 {
     const int fused = s->fused_ok && !(s->opt.gamma > 0) && !(s->kwall > 0);
     const double hkick = fused ? 0.5 * s->dt : 0.0;
@@ -470,16 +506,22 @@ static void one_step(sf_sim_t *s)
         int b = omp_get_thread_num();
         block_drift(s, b);
 #pragma omp barrier
-        block_forces(s, b, hkick);
-        if (!fused) {
+        /* every thread reads the same flags after the barrier: all skip, or none */
+        if (!any_diverged(s)) {
+            block_forces(s, b, hkick);
+            if (!fused) {
 #pragma omp barrier
 #pragma omp single
-            serial_forces(s, 1);
-            block_kick(s, b);
+                serial_forces(s, 1);
+                block_kick(s, b);
+            }
         }
     }
+    /* a diverged state gets no forces, breaks or energy bookings: they would be inf/NaN */
+    if (any_diverged(s)) return diverged_error(s);
     if (fused) serial_forces(s, 1);
     sf__sim_unload_fresh(s);
+    return SF_OK;
 }
 
 static int report(sf_sim_t *s, uint64_t total, double t_end)
@@ -507,6 +549,10 @@ static int report(sf_sim_t *s, uint64_t total, double t_end)
 static int advance(sf_sim_t *s, uint64_t n, int run)
 {
     s->errmsg[0] = 0;
+    if (s->diverged)
+        return sf__fail(s->errmsg, SF_ESTATE,
+                        "sf_sim: the state diverged at step %llu (t=%g); no further steps",
+                        (unsigned long long)s->steps, s->t);
     const uint64_t total = run ? 0 : s->steps + n;
     int rc = SF_OK;
     if (!s->forces_valid) {
@@ -526,7 +572,7 @@ static int advance(sf_sim_t *s, uint64_t n, int run)
                           (unsigned long long)s->steps);
             break;
         }
-        one_step(s);
+        if ((rc = one_step(s)) != SF_OK) break;
         if (s->oom) {
             s->oom = 0;
             rc = sf__fail(s->errmsg, SF_ENOMEM, "sf_sim: break log could not grow at step %llu",

@@ -3,6 +3,7 @@
  * threshold, determinism (threads, checkpoint) and error handling. */
 #include <math.h>
 #include <stdio.h>
+#include <string.h>
 #include <sys/stat.h>
 
 #include "sf_test.h"
@@ -652,6 +653,71 @@ START_TEST(bad_files)
 }
 END_TEST
 
+/* Pressure on all triangles after break-up: the triangles that span separated fragments
+ * grow, and the pressure force with them (d^2 x/dt^2 ~ x^2: a finite-time blow-up). The
+ * run must stop with SF_EUNSTABLE, not return SF_OK over NaN positions, and the handle
+ * must refuse to go on. Reference: the same run with pressure on intact triangles only
+ * is bounded. */
+START_TEST(pressure_all_runaway_is_an_error)
+{
+    sf_mesh_t *m = mesh_n(300, 1);
+    sf_sim_options o = opts();
+    o.p0 = 0.04;
+    o.stop_rule = SF_STOP_TMAX;
+    o.t_max = 20;
+    sf_sim_t *s = NULL;
+    SF_ASSERT_OK(sf_sim_create(&s, m, &o));
+    int rc = sf_sim_run(s);
+    ck_assert_msg(rc == SF_EUNSTABLE, "rc %d (%s) at t=%g", rc, sf_sim_errmsg(s), sf_sim_time(s));
+    ck_assert_msg(strstr(sf_sim_errmsg(s), "diverged at t=") && strstr(sf_sim_errmsg(s), "step ") &&
+                      strstr(sf_sim_errmsg(s), "position"),
+                  "%s", sf_sim_errmsg(s));
+    ck_assert(sf_sim_time(s) > 1 && sf_sim_time(s) < 20);
+    /* the ledger is that of the last complete step: finite */
+    sf_sim_energy e = energy(s);
+    ck_assert(isfinite(e.kinetic) && isfinite(e.broken) && isfinite(e.pressure_work));
+    uint64_t steps = sf_sim_steps(s);
+    SF_ASSERT_RC(sf_sim_step(s, 1), SF_ESTATE);
+    SF_ASSERT_RC(sf_sim_run(s), SF_ESTATE);
+    ck_assert_uint_eq(sf_sim_steps(s), steps);
+    char path[512];
+    snprintf(path, sizeof path, "%s/diverged.bin", sf_test_tmpdir());
+    SF_ASSERT_RC(sf_sim_save(s, path), SF_ESTATE);
+    struct stat st;
+    ck_assert(stat(path, &st) != 0);
+    sf_sim_free(s);
+    o.pressure_mode = SF_PRESSURE_INTACT;
+    SF_ASSERT_OK(sf_sim_create(&s, m, &o));
+    SF_ASSERT_OK(sf_sim_run(s));
+    ck_assert(sf_sim_time(s) >= 20);
+    sf_sim_free(s);
+    sf_mesh_free(m);
+}
+END_TEST
+
+/* Two coincident nodes with a rest length: r = 0 makes the force 0 * inf = NaN. */
+START_TEST(nan_force_is_an_error)
+{
+    static const double x[6] = {0, 0, 0, 0, 0, 0};
+    double mm[2] = {1, 1}, kk[1] = {1}, l0[1] = {1};
+    static const uint32_t springs[2] = {0, 1};
+    sf_sim_network net = {.struct_size = sizeof net, .n_nodes = 2, .n_springs = 1,
+                          .positions = x, .masses = mm, .springs = springs,
+                          .rest_lengths = l0, .stiffness = kk};
+    sf_sim_options o = opts();
+    o.zeta = 0;
+    o.dt = 0.01;
+    sf_sim_t *s = NULL;
+    SF_ASSERT_OK(sf_sim_create_network(&s, &net, &o));
+    SF_ASSERT_RC(sf_sim_step(s, 10), SF_EUNSTABLE);
+    ck_assert_uint_eq(sf_sim_steps(s), 1);
+    ck_assert_msg(strstr(sf_sim_errmsg(s), "step 1"), "%s", sf_sim_errmsg(s));
+    SF_ASSERT_RC(sf_sim_step(s, 1), SF_ESTATE);
+    SF_ASSERT_RC(sf_sim_set_velocities(s, x, 2), SF_ESTATE);
+    sf_sim_free(s);
+}
+END_TEST
+
 Suite *sf_sim_suite(void)
 {
     Suite *s = suite_create("sim");
@@ -676,6 +742,8 @@ Suite *sf_sim_suite(void)
     tcase_add_test(e, bad_options);
     tcase_add_test(e, bad_networks);
     tcase_add_test(e, bad_files);
+    tcase_add_test(e, pressure_all_runaway_is_an_error);
+    tcase_add_test(e, nan_force_is_an_error);
     suite_add_tcase(s, e);
     return s;
 }

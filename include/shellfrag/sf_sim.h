@@ -32,6 +32,19 @@
  *
  * Borrowed arrays (positions, velocities, broken flags) have a fixed address for the
  * handle's lifetime and change only inside sf_sim_step(), sf_sim_run() and the setters.
+ *
+ * Divergence: every step checks that no position is NaN or farther than 1e6 times the
+ * initial extent (max of the radius and the largest initial |coordinate|) from the
+ * origin along an axis, and that every velocity is finite. A step that fails the check
+ * returns SF_EUNSTABLE (the message names the time, the step, the node and the value).
+ * Such a step stops after its drift: time and step count include it, positions and
+ * velocities are those of the drift (they may hold non-finite values), forces, breaks
+ * and ledger are those of the step before. The handle is then marked diverged:
+ * sf_sim_step(), sf_sim_run(), sf_sim_save() and the setters return SF_ESTATE;
+ * accessors, sf_sim_get_energy(), sf_sim_copy_breaks() and sf_sim_write_vtp() still
+ * work. The usual cause is pressure_mode ALL after break-up: the triangles between
+ * separated fragments grow, and so does the pressure force on them (SF_PRESSURE_INTACT
+ * avoids it).
  */
 #ifndef SHELLFRAG_SF_SIM_H
 #define SHELLFRAG_SF_SIM_H
@@ -190,12 +203,15 @@ SF_API void sf_sim_free(sf_sim_t *sim);
 /** Advance exactly @p n steps (n may be 0).
  *  @return SF_OK, SF_EINVAL (NULL), SF_ECANCELED (progress callback or stop request:
  *          the steps done so far are kept, the state is consistent and resumable),
- *          SF_EIO (snapshot output failed) or SF_ENOMEM (the break log could not grow;
- *          the step itself is complete). @since 0.1.0 */
+ *          SF_EIO (snapshot output failed), SF_ENOMEM (the break log could not grow;
+ *          the step itself is complete), SF_EUNSTABLE (the state diverged in this call,
+ *          see "Divergence" above) or SF_ESTATE (it diverged in an earlier call).
+ *  @since 0.1.0 */
 SF_API SF_NODISCARD int sf_sim_step(sf_sim_t *sim, uint64_t n);
 
 /** Run until relaxed (stop_rule) or t_max. Resumable after SF_ECANCELED.
- *  @return SF_OK, SF_EINVAL, SF_ECANCELED, SF_EIO or SF_ENOMEM. @since 0.1.0 */
+ *  @return SF_OK, SF_EINVAL, SF_ECANCELED, SF_EIO, SF_ENOMEM, SF_EUNSTABLE (diverged)
+ *          or SF_ESTATE (diverged earlier), as sf_sim_step(). @since 0.1.0 */
 SF_API SF_NODISCARD int sf_sim_run(sf_sim_t *sim);
 
 /** Ask a running sf_sim_step()/sf_sim_run() to return SF_ECANCELED after the current
@@ -260,12 +276,12 @@ SF_API const double *sf_sim_masses(const sf_sim_t *sim, size_t *n_out);
 
 /** Set the positions [n][3] (finite, n = nodes; copied). Forces are recomputed (springs
  *  over threshold break); the change of energy goes to the ledger's input.
- *  @return SF_OK or SF_EINVAL (NULL, wrong n, non-finite value: nothing changed).
- *  @since 0.1.0 */
+ *  @return SF_OK, SF_EINVAL (NULL, wrong n, non-finite value: nothing changed) or
+ *          SF_ESTATE (the state diverged). @since 0.1.0 */
 SF_API SF_NODISCARD int sf_sim_set_positions(sf_sim_t *sim, const double *x, size_t n);
 /** Set the velocities [n][3] (finite, n = nodes; copied); the change of kinetic energy
- *  goes to the ledger's input. @return SF_OK or SF_EINVAL (nothing changed).
- *  @since 0.1.0 */
+ *  goes to the ledger's input. @return SF_OK, SF_EINVAL (nothing changed) or
+ *  SF_ESTATE (the state diverged). @since 0.1.0 */
 SF_API SF_NODISCARD int sf_sim_set_velocities(sf_sim_t *sim, const double *v, size_t n);
 
 /** Energy ledger. balance = kinetic + elastic + hinge + wall + damped + broken - work
@@ -307,7 +323,8 @@ SF_API SF_NODISCARD int sf_sim_copy_breaks(const sf_sim_t *sim, sf_sim_break *bu
  *  flags, thresholds, ledger, break log, stop-rule clocks; the threshold RNG is
  *  counter-based on the seed) in a versioned binary file with a checksum, written to a
  *  temporary file and renamed. A loaded copy continues bitwise identically.
- *  @return SF_OK, SF_EINVAL or SF_EIO. @since 0.1.0 */
+ *  @return SF_OK, SF_EINVAL, SF_EIO or SF_ESTATE (the state diverged: nothing written).
+ *  @since 0.1.0 */
 SF_API SF_NODISCARD int sf_sim_save(const sf_sim_t *sim, const char *path);
 /** Load a simulation saved by sf_sim_save() (callbacks and output are not saved).
  *  @return SF_OK, SF_EINVAL, SF_EIO, SF_EFORMAT (truncated, corrupted, bad magic or
