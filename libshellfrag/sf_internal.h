@@ -10,6 +10,7 @@
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "shellfrag/sf_common.h"
@@ -109,5 +110,72 @@ int sf__loghist_fit_powerlaw(const sf__loghist *h, double xmin, double xmax, dou
 
 /* Monotonic wall clock in seconds (for reports, never for results). */
 double sf__wall_seconds(void);
+
+/*
+ * Atomic file write (sf_file.c): body writes the content to f, which is a new temporary
+ * file beside path ("<path>.tmp.<pid>.<hex>", created with O_EXCL and mode 0666 under
+ * the umask); it is flushed, fsync'ed and renamed over path only if everything
+ * succeeded. On any failure the old file is untouched and the temporary removed.
+ * body returns SF_OK, or an error code after recording its own message with sf__fail;
+ * a failed write to f needs no message (the stream's error flag is checked, and the
+ * helper reports "what: writing 'path' failed: <errno text>"). Messages go to the
+ * thread slot and, when handle_errbuf is not NULL, to that handle buffer; what (e.g.
+ * the public function's name) prefixes them and may be NULL.
+ * Returns SF_OK, SF_EIO, SF_ENOMEM or the body's code.
+ */
+typedef int (*sf__write_body_fn)(FILE *f, const void *ctx);
+int sf__atomic_write(const char *path, sf__write_body_fn body, const void *ctx,
+                     char *handle_errbuf, const char *what);
+
+/*
+ * FNV-1a 64 over n bytes, continuing from h (start with SF__FNV1A64_OFFSET). The
+ * checksum of every binary file format (mesh, checkpoint, sweep result): changing it
+ * invalidates saved files and the fuzz seed corpora.
+ */
+#define SF__FNV1A64_OFFSET 0xcbf29ce484222325ULL
+static inline uint64_t sf__fnv1a64(uint64_t h, const void *data, size_t n)
+{
+    const unsigned char *p = data;
+    for (size_t i = 0; i < n; i++) {
+        h ^= p[i];
+        h *= 0x100000001b3ULL;
+    }
+    return h;
+}
+
+/* Explicit little-endian encoding of the binary file formats, independent of the host. */
+static inline void sf__le_put_u32(unsigned char *p, uint32_t v)
+{
+    for (int i = 0; i < 4; i++) p[i] = (unsigned char)(v >> (8 * i));
+}
+static inline void sf__le_put_u64(unsigned char *p, uint64_t v)
+{
+    for (int i = 0; i < 8; i++) p[i] = (unsigned char)(v >> (8 * i));
+}
+static inline void sf__le_put_f64(unsigned char *p, double x)
+{
+    uint64_t v;
+    memcpy(&v, &x, sizeof v);
+    sf__le_put_u64(p, v);
+}
+static inline uint32_t sf__le_get_u32(const unsigned char *p)
+{
+    uint32_t v = 0;
+    for (int i = 0; i < 4; i++) v |= (uint32_t)p[i] << (8 * i);
+    return v;
+}
+static inline uint64_t sf__le_get_u64(const unsigned char *p)
+{
+    uint64_t v = 0;
+    for (int i = 0; i < 8; i++) v |= (uint64_t)p[i] << (8 * i);
+    return v;
+}
+static inline double sf__le_get_f64(const unsigned char *p)
+{
+    uint64_t v = sf__le_get_u64(p);
+    double x;
+    memcpy(&x, &v, sizeof x);
+    return x;
+}
 
 #endif /* SHELLFRAG_SF_INTERNAL_H */

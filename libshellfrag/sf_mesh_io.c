@@ -11,10 +11,7 @@
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
-#include <fcntl.h>
 #include <sys/stat.h>
-#include <time.h>
-#include <unistd.h>
 
 #include "sf_mesh_internal.h"
 
@@ -25,110 +22,9 @@
 /* Loaded vertices must lie on the sphere to this relative tolerance, */
 #define LOAD_RADIUS_TOL 0.1 /* the largest point_tolerance create accepts */
 
-static uint64_t fnv1a(uint64_t h, const unsigned char *p, size_t n)
-{
-    for (size_t k = 0; k < n; k++) {
-        h ^= p[k];
-        h *= 0x100000001b3ULL;
-    }
-    return h;
-}
-#define FNV_OFFSET 0xcbf29ce484222325ULL
-
-static void put_u32(unsigned char *p, uint32_t v)
-{
-    for (int k = 0; k < 4; k++) p[k] = (unsigned char)(v >> (8 * k));
-}
-static void put_u64(unsigned char *p, uint64_t v)
-{
-    for (int k = 0; k < 8; k++) p[k] = (unsigned char)(v >> (8 * k));
-}
-static void put_f64(unsigned char *p, double d)
-{
-    uint64_t v;
-    memcpy(&v, &d, 8);
-    put_u64(p, v);
-}
-static uint32_t get_u32(const unsigned char *p)
-{
-    uint32_t v = 0;
-    for (int k = 3; k >= 0; k--) v = v << 8 | p[k];
-    return v;
-}
-static uint64_t get_u64(const unsigned char *p)
-{
-    uint64_t v = 0;
-    for (int k = 7; k >= 0; k--) v = v << 8 | p[k];
-    return v;
-}
-static double get_f64(const unsigned char *p)
-{
-    uint64_t v = get_u64(p);
-    double d;
-    memcpy(&d, &v, 8);
-    return d;
-}
-
 static size_t payload_bytes(size_t n)
 {
     return 24 * n + 12 * (2 * n - 4) + 4 * n;
-}
-
-/* ---- atomic writes: a temporary file beside the target, renamed over it ---- */
-
-typedef int (*write_fn)(FILE *f, const void *ctx);
-
-/* The temporary file is opened with mode 0666 so that the process umask applies as for
- * any new file (mkstemp would force 0600). Its name carries the pid, the clock and a
- * counter; O_EXCL makes a clash retry rather than overwrite. */
-static int open_temp(const char *path, char *tmp, size_t cap)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_REALTIME, &ts);
-    uint64_t salt = sf__mix64((uint64_t)ts.tv_sec * 1000000000ULL + (uint64_t)ts.tv_nsec) ^
-                    (uint64_t)(uintptr_t)tmp;
-    for (unsigned k = 0; k < 100; k++) {
-        snprintf(tmp, cap, "%s.tmp.%ld.%08llx", path, (long)getpid(),
-                 (unsigned long long)(sf__mix64(salt + k) & 0xffffffffULL));
-        int fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-        if (fd >= 0 || errno != EEXIST) return fd;
-    }
-    return -1;
-}
-
-static int write_atomic(const char *path, write_fn fn, const void *ctx, const char *what)
-{
-    size_t cap = strlen(path) + 48;
-    char *tmp = malloc(cap);
-    if (!tmp) return sf__fail(NULL, SF_ENOMEM, "%s: no memory for the file name", what);
-    int fd = open_temp(path, tmp, cap);
-    if (fd < 0) {
-        int e = errno;
-        free(tmp);
-        return sf__fail(NULL, SF_EIO, "%s: cannot create a temporary file beside '%s': %s", what,
-                        path, strerror(e));
-    }
-    FILE *f = fdopen(fd, "wb");
-    if (!f) {
-        close(fd);
-        unlink(tmp);
-        free(tmp);
-        return sf__fail(NULL, SF_EIO, "%s: fdopen failed for '%s'", what, path);
-    }
-    int rc = fn(f, ctx);
-    if (fflush(f) != 0 || ferror(f)) rc = rc ? rc : SF_EIO;
-    if (fclose(f) != 0) rc = rc ? rc : SF_EIO;
-    if (!rc && rename(tmp, path) != 0) rc = SF_EIO;
-    if (rc) {
-        int e = errno;
-        unlink(tmp);
-        free(tmp);
-        return rc == SF_EIO ? sf__fail(NULL, SF_EIO, "%s: writing '%s' failed: %s", what, path,
-                                       strerror(e))
-                            : rc;
-    }
-    free(tmp);
-    return SF_OK;
 }
 
 /* ---- VTK XML PolyData (ASCII: opens in ParaView and any XML reader) ---- */
@@ -180,7 +76,7 @@ int sf_mesh_write_vtp(const sf_mesh_t *mesh, const char *path)
 {
     if (!mesh || !path)
         return sf__fail(NULL, SF_EINVAL, "sf_mesh_write_vtp: %s is NULL", mesh ? "path" : "mesh");
-    return write_atomic(path, vtp_body, mesh, "sf_mesh_write_vtp");
+    return sf__atomic_write(path, vtp_body, mesh, NULL, "sf_mesh_write_vtp");
 }
 
 /* ---- binary save ---- */
@@ -204,19 +100,20 @@ int sf_mesh_save(const sf_mesh_t *mesh, const char *path)
     unsigned char *b = calloc(1, total);
     if (!b) return sf__fail(NULL, SF_ENOMEM, "sf_mesh_save: no memory for %zu bytes", total);
     memcpy(b, MESH_MAGIC, 8);
-    put_u32(b + 8, MESH_VERSION);
-    put_u32(b + 12, HEADER_SIZE);
-    put_u64(b + 16, n);
-    put_f64(b + 24, mesh->radius);
-    put_u64(b + 32, pay);
+    sf__le_put_u32(b + 8, MESH_VERSION);
+    sf__le_put_u32(b + 12, HEADER_SIZE);
+    sf__le_put_u64(b + 16, n);
+    sf__le_put_f64(b + 24, mesh->radius);
+    sf__le_put_u64(b + 32, pay);
     unsigned char *p = b + HEADER_SIZE;
-    for (size_t k = 0; k < 3 * n; k++, p += 8) put_f64(p, mesh->xyz[k]);
-    for (size_t k = 0; k < 3 * mesh->nt; k++, p += 4) put_u32(p, mesh->tri[k]);
-    for (size_t k = 0; k < n; k++, p += 4) put_u32(p, mesh->input_order[k]);
-    uint64_t h = fnv1a(fnv1a(FNV_OFFSET, b, HEADER_SIZE), b + HEADER_SIZE, pay);
-    put_u64(b + OFF_CHECKSUM, h);
+    for (size_t k = 0; k < 3 * n; k++, p += 8) sf__le_put_f64(p, mesh->xyz[k]);
+    for (size_t k = 0; k < 3 * mesh->nt; k++, p += 4) sf__le_put_u32(p, mesh->tri[k]);
+    for (size_t k = 0; k < n; k++, p += 4) sf__le_put_u32(p, mesh->input_order[k]);
+    uint64_t h = sf__fnv1a64(sf__fnv1a64(SF__FNV1A64_OFFSET, b, HEADER_SIZE), b + HEADER_SIZE,
+                             pay);
+    sf__le_put_u64(b + OFF_CHECKSUM, h);
     save_ctx s = {b, total};
-    int rc = write_atomic(path, save_body, &s, "sf_mesh_save");
+    int rc = sf__atomic_write(path, save_body, &s, NULL, "sf_mesh_save");
     free(b);
     return rc;
 }
@@ -234,12 +131,12 @@ int sf_mesh_load_buffer(sf_mesh_t **out, const void *data, size_t size)
                         HEADER_SIZE);
     if (memcmp(b, MESH_MAGIC, 8) != 0)
         return sf__fail(NULL, SF_EFORMAT, "mesh file: bad magic, not a shellfrag mesh file");
-    uint32_t version = get_u32(b + 8), hsize = get_u32(b + 12);
+    uint32_t version = sf__le_get_u32(b + 8), hsize = sf__le_get_u32(b + 12);
     if (version != MESH_VERSION || hsize != HEADER_SIZE)
         return sf__fail(NULL, SF_EFORMAT, "mesh file: version %u (header %u bytes), need "
                         "version %u (%u bytes)", version, hsize, MESH_VERSION, HEADER_SIZE);
-    uint64_t n64 = get_u64(b + 16), pay64 = get_u64(b + 32);
-    double radius = get_f64(b + 24);
+    uint64_t n64 = sf__le_get_u64(b + 16), pay64 = sf__le_get_u64(b + 32);
+    double radius = sf__le_get_f64(b + 24);
     if (n64 < 4 || n64 > SF__MESH_MAX_POINTS)
         return sf__fail(NULL, SF_EFORMAT, "mesh file: n=%llu, need 4 <= n <= %u",
                         (unsigned long long)n64, SF__MESH_MAX_POINTS);
@@ -253,8 +150,9 @@ int sf_mesh_load_buffer(sf_mesh_t **out, const void *data, size_t size)
     unsigned char head[HEADER_SIZE];
     memcpy(head, b, HEADER_SIZE);
     memset(head + OFF_CHECKSUM, 0, 8);
-    uint64_t h = fnv1a(fnv1a(FNV_OFFSET, head, HEADER_SIZE), b + HEADER_SIZE, pay);
-    if (h != get_u64(b + OFF_CHECKSUM))
+    uint64_t h = sf__fnv1a64(sf__fnv1a64(SF__FNV1A64_OFFSET, head, HEADER_SIZE),
+                             b + HEADER_SIZE, pay);
+    if (h != sf__le_get_u64(b + OFF_CHECKSUM))
         return sf__fail(NULL, SF_EFORMAT, "mesh file: checksum mismatch (corrupted)");
     if (!(radius > 0) || !sf__finite(radius))
         return sf__fail(NULL, SF_EFORMAT, "mesh file: radius=%g, need finite > 0", radius);
@@ -263,9 +161,9 @@ int sf_mesh_load_buffer(sf_mesh_t **out, const void *data, size_t size)
     int rc = sf__mesh_alloc(&m, n, radius);
     if (rc) return rc;
     const unsigned char *p = b + HEADER_SIZE;
-    for (size_t k = 0; k < 3 * n; k++, p += 8) m->xyz[k] = get_f64(p);
-    for (size_t k = 0; k < 3 * m->nt; k++, p += 4) m->tri[k] = get_u32(p);
-    for (size_t k = 0; k < n; k++, p += 4) m->input_order[k] = get_u32(p);
+    for (size_t k = 0; k < 3 * n; k++, p += 8) m->xyz[k] = sf__le_get_f64(p);
+    for (size_t k = 0; k < 3 * m->nt; k++, p += 4) m->tri[k] = sf__le_get_u32(p);
+    for (size_t k = 0; k < n; k++, p += 4) m->input_order[k] = sf__le_get_u32(p);
     for (size_t i = 0; i < n && !rc; i++) {
         const double *x = m->xyz + 3 * i;
         double r = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
