@@ -2,12 +2,9 @@
  * format (sf_sweep.h), atomic saving, loading with integrity checks, and matching a
  * result against the job of a sweep that should have produced it. */
 #include <errno.h>
-#include <fcntl.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <sys/stat.h>
-#include <time.h>
-#include <unistd.h>
 
 #include "sf_sweep_internal.h"
 
@@ -112,41 +109,38 @@ BORROW(shape, double, shape)
 
 /* ---- encoding: explicit little-endian, independent of the host ---- */
 
+/* Cursor forms of the shared little-endian codecs: each advances the pointer. */
 static unsigned char *put_u32(unsigned char *p, uint32_t v)
 {
-    for (int i = 0; i < 4; i++) p[i] = (unsigned char)(v >> (8 * i));
+    sf__le_put_u32(p, v);
     return p + 4;
 }
 static unsigned char *put_u64(unsigned char *p, uint64_t v)
 {
-    for (int i = 0; i < 8; i++) p[i] = (unsigned char)(v >> (8 * i));
+    sf__le_put_u64(p, v);
     return p + 8;
 }
 static unsigned char *put_f64(unsigned char *p, double x)
 {
-    uint64_t v;
-    memcpy(&v, &x, sizeof v);
-    return put_u64(p, v);
+    sf__le_put_f64(p, x);
+    return p + 8;
 }
 static uint32_t get_u32(const unsigned char **p)
 {
-    uint32_t v = 0;
-    for (int i = 0; i < 4; i++) v |= (uint32_t)(*p)[i] << (8 * i);
+    uint32_t v = sf__le_get_u32(*p);
     *p += 4;
     return v;
 }
 static uint64_t get_u64(const unsigned char **p)
 {
-    uint64_t v = 0;
-    for (int i = 0; i < 8; i++) v |= (uint64_t)(*p)[i] << (8 * i);
+    uint64_t v = sf__le_get_u64(*p);
     *p += 8;
     return v;
 }
 static double get_f64(const unsigned char **p)
 {
-    uint64_t v = get_u64(p);
-    double x;
-    memcpy(&x, &v, sizeof x);
+    double x = sf__le_get_f64(*p);
+    *p += 8;
     return x;
 }
 
@@ -184,7 +178,7 @@ static void encode(const sf_sweep_result_t *res, unsigned char *b)
     for (uint32_t i = 0; i < n; i++) p = put_u32(p, res->node_counts[i]);
     for (uint32_t i = 0; i < n; i++) p = put_f64(p, res->rg[i]);
     for (uint32_t i = 0; i < n; i++) p = put_f64(p, res->shape[i]);
-    put_u64(p, sf__fnv1a(SF__FNV_OFFSET, b, (size_t)(p - b)));
+    put_u64(p, sf__fnv1a64(SF__FNV1A64_OFFSET, b, (size_t)(p - b)));
 }
 
 /* ---- atomic writes ---- */
@@ -192,59 +186,7 @@ static void encode(const sf_sweep_result_t *res, unsigned char *b)
 int sf__sweep_write_atomic(const char *path, sf__sweep_write_fn fn, const void *ctx,
                            const char *what)
 {
-    size_t cap = strlen(path) + 48;
-    char *tmp = malloc(cap);
-    if (!tmp) return sf__fail(NULL, SF_ENOMEM, "%s: no memory for the file name", what);
-    /* pid + clock + counter: unique among the processes of a sweep writing to one folder
-     * (several machines included); O_EXCL turns a clash into a retry. Mode 0666 lets the
-     * umask apply as for any new file. */
-    struct timespec ts;
-    clock_gettime(CLOCK_REALTIME, &ts);
-    uint64_t salt = sf__mix64(((uint64_t)ts.tv_sec << 30) ^ (uint64_t)ts.tv_nsec ^
-                              ((uint64_t)getpid() << 40));
-    int fd = -1;
-    for (unsigned k = 0; k < 100 && fd < 0; k++) {
-        snprintf(tmp, cap, "%s.tmp.%ld.%08llx", path, (long)getpid(),
-                 (unsigned long long)(sf__mix64(salt + k) & 0xffffffffULL));
-        fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-        if (fd < 0 && errno != EEXIST) break;
-    }
-    if (fd < 0) {
-        int e = errno;
-        free(tmp);
-        return sf__fail(NULL, SF_EIO, "%s: cannot create a temporary file beside '%s': %s", what,
-                        path, strerror(e));
-    }
-    FILE *f = fdopen(fd, "wb");
-    if (!f) {
-        close(fd);
-        unlink(tmp);
-        free(tmp);
-        return sf__fail(NULL, SF_EIO, "%s: fdopen failed for '%s'", what, path);
-    }
-    int rc = fn(f, ctx);
-    int e = 0;
-    if (fflush(f) != 0 || ferror(f) || fsync(fileno(f)) != 0) {
-        e = errno;
-        rc = rc ? rc : SF_EIO;
-    }
-    if (fclose(f) != 0 && !rc) {
-        e = errno;
-        rc = SF_EIO;
-    }
-    if (!rc && rename(tmp, path) != 0) {
-        e = errno;
-        rc = SF_EIO;
-    }
-    if (rc) {
-        unlink(tmp);
-        free(tmp);
-        return rc == SF_EIO ? sf__fail(NULL, SF_EIO, "%s: writing '%s' failed: %s", what, path,
-                                       strerror(e))
-                            : rc;
-    }
-    free(tmp);
-    return SF_OK;
+    return sf__atomic_write(path, fn, ctx, NULL, what);
 }
 
 typedef struct {
@@ -339,7 +281,7 @@ int sf_sweep_result_load_buffer(sf_sweep_result_t **out, const void *data, size_
         return sf__fail(NULL, SF_EFORMAT, "sweep result: %zu bytes, need %zu (%s)", size, want,
                         size < want ? "truncated" : "trailing bytes");
     const unsigned char *c = b + want - 8;
-    if (get_u64(&c) != sf__fnv1a(SF__FNV_OFFSET, b, want - 8))
+    if (get_u64(&c) != sf__fnv1a64(SF__FNV1A64_OFFSET, b, want - 8))
         return bad("checksum mismatch (corrupted)");
     sf_sweep_result_t *res = sf__sweep_result_alloc(n);
     if (!res) return sf__fail(NULL, SF_ENOMEM, "sweep result: no memory for %u fragments", n);
