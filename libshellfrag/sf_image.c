@@ -146,32 +146,31 @@ int sf_image_copy_pixels(const sf_image_t *img, uint16_t *buf, size_t cap, size_
     return SF_OK;
 }
 
+static int pgm_body(FILE *f, const void *ctx)
+{
+    const sf_image_t *img = ctx;
+    fprintf(f, "P5\n%u %u\n%u\n", img->width, img->height, img->maxval);
+    size_t n = (size_t)img->width * img->height;
+    if (img->data8) {
+        fwrite(img->data8, 1, n, f);
+        return SF_OK;
+    }
+    uint8_t buf[4096]; /* 16-bit samples are big-endian in PGM */
+    for (size_t i = 0; i < n && !ferror(f); i += 2048) {
+        size_t k = n - i < 2048 ? n - i : 2048;
+        for (size_t j = 0; j < k; j++) {
+            buf[2 * j] = (uint8_t)(img->data16[i + j] >> 8);
+            buf[2 * j + 1] = (uint8_t)img->data16[i + j];
+        }
+        fwrite(buf, 1, 2 * k, f);
+    }
+    return SF_OK; /* a failed write shows in ferror(f) */
+}
+
 int sf_image_save_pgm(const sf_image_t *img, const char *path)
 {
     if (!img || !path) return sf__fail(NULL, SF_EINVAL, "sf_image_save_pgm: NULL argument");
-    FILE *f;
-    char *tmp;
-    int rc = sf__atomic_open(path, &f, &tmp);
-    if (rc) return rc;
-    fprintf(f, "P5\n%u %u\n%u\n", img->width, img->height, img->maxval);
-    size_t n = (size_t)img->width * img->height;
-    int ok = 1;
-    if (img->data8) {
-        ok = fwrite(img->data8, 1, n, f) == n;
-    } else {
-        uint8_t buf[4096];
-        for (size_t i = 0; ok && i < n; i += 2048) {
-            size_t k = n - i < 2048 ? n - i : 2048;
-            for (size_t j = 0; j < k; j++) {
-                buf[2 * j] = (uint8_t)(img->data16[i + j] >> 8);
-                buf[2 * j + 1] = (uint8_t)img->data16[i + j];
-            }
-            ok = fwrite(buf, 1, 2 * k, f) == 2 * k;
-        }
-    }
-    if (!ok) sf__fail(NULL, SF_EIO, "write error on '%s'", path);
-    rc = sf__atomic_close(f, tmp, path, ok);
-    return ok ? rc : SF_EIO;
+    return sf__atomic_write(path, pgm_body, img, NULL, "sf_image_save_pgm");
 }
 
 static void png_grey_row(void *ctx, uint32_t y, uint8_t *row)

@@ -1,11 +1,10 @@
 /*
  * Byte reader over a memory buffer or a FILE (one code path for loading and streaming
- * PGM), and atomic file writes (temporary file + rename) for the image module.
+ * PGM). Files are written through sf__atomic_write (sf_file.c).
  */
 #include <errno.h>
 #include <stdlib.h>
 #include <sys/stat.h>
-#include <unistd.h>
 
 #include "sf_image_internal.h"
 
@@ -92,52 +91,4 @@ int sf__bytes_seek(sf__bytes *b, uint64_t off)
     b->base = off;
     b->size = b->pos = 0;
     return SF_OK;
-}
-
-int sf__atomic_open(const char *path, FILE **f_out, char **tmp_out)
-{
-    *f_out = NULL;
-    *tmp_out = NULL;
-    size_t n = strlen(path);
-    char *tmp = malloc(n + 16);
-    if (!tmp) return sf__fail(NULL, SF_ENOMEM, "temporary file name");
-    memcpy(tmp, path, n);
-    memcpy(tmp + n, ".tmp.XXXXXX", 12);
-    int fd = mkstemp(tmp);
-    if (fd < 0) {
-        int e = errno;
-        free(tmp);
-        return sf__fail(NULL, SF_EIO, "cannot create a temporary file next to '%s': %s", path,
-                        strerror(e));
-    }
-    FILE *f = fdopen(fd, "wb");
-    if (!f) {
-        int e = errno;
-        close(fd);
-        unlink(tmp);
-        free(tmp);
-        return sf__fail(NULL, SF_EIO, "cannot open '%s': %s", path, strerror(e));
-    }
-    *f_out = f;
-    *tmp_out = tmp;
-    return SF_OK;
-}
-
-int sf__atomic_close(FILE *f, char *tmp, const char *path, int ok)
-{
-    int rc = SF_OK;
-    if (ok && (ferror(f) || fflush(f) != 0))
-        rc = sf__fail(NULL, SF_EIO, "write error on '%s': %s", path, strerror(errno));
-    /* mkstemp creates 0600; give the file the usual permissions (no umask games: that
-     * would change process-wide state) */
-    if (ok && !rc) (void)fchmod(fileno(f), 0644);
-    if (fclose(f) != 0 && ok && !rc)
-        rc = sf__fail(NULL, SF_EIO, "cannot close '%s': %s", path, strerror(errno));
-    if (ok && !rc) {
-        if (rename(tmp, path) != 0)
-            rc = sf__fail(NULL, SF_EIO, "cannot rename onto '%s': %s", path, strerror(errno));
-    }
-    if (!ok || rc) unlink(tmp);
-    free(tmp);
-    return ok ? rc : SF_OK;
 }

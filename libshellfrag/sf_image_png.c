@@ -184,13 +184,17 @@ int sf__png_load_buffer(sf_image_t **out, const uint8_t *data, size_t size)
 
 int sf__png_load_file(sf_image_t **out, FILE *f) { return png_decode(out, NULL, f); }
 
-int sf__png_write(const char *path, uint32_t width, uint32_t height, int channels, int depth,
-                  sf__png_row_fn fn, void *ctx)
+typedef struct png_job {
+    const char *path;
+    uint32_t width, height;
+    int channels, depth;
+    sf__png_row_fn fn;
+    void *ctx;
+} png_job;
+
+static int png_body(FILE *f, const void *arg)
 {
-    FILE *f;
-    char *tmp;
-    int rc = sf__atomic_open(path, &f, &tmp);
-    if (rc) return rc;
+    const png_job *j = arg;
     png_trap trap;
     trap.msg[0] = 0;
     png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &trap, trap_error, trap_warning);
@@ -198,33 +202,38 @@ int sf__png_write(const char *path, uint32_t width, uint32_t height, int channel
     uint8_t *volatile row = NULL;
     if (!png || !info) {
         png_destroy_write_struct(&png, &info);
-        (void)sf__atomic_close(f, tmp, path, 0);
         return sf__fail(NULL, SF_ENOMEM, "libpng write struct");
     }
     if (setjmp(trap.jb)) {
         png_destroy_write_struct(&png, &info);
         free(row);
-        (void)sf__atomic_close(f, tmp, path, 0);
-        return sf__fail(NULL, SF_EIO, "PNG write '%s': %s", path, trap.msg);
+        return sf__fail(NULL, SF_EIO, "PNG write '%s': %s", j->path, trap.msg);
     }
     png_init_io(png, f);
     png_set_compression_level(png, 3);
-    png_set_IHDR(png, info, width, height, depth,
-                 channels == 3 ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE,
+    png_set_IHDR(png, info, j->width, j->height, j->depth,
+                 j->channels == 3 ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE,
                  PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
     png_write_info(png, info);
-    size_t rowbytes = (size_t)width * (size_t)channels * (size_t)(depth / 8);
+    size_t rowbytes = (size_t)j->width * (size_t)j->channels * (size_t)(j->depth / 8);
     row = malloc(rowbytes);
     if (!row) {
         snprintf(trap.msg, sizeof trap.msg, "out of memory for a row of %zu bytes", rowbytes);
         longjmp(trap.jb, 1);
     }
-    for (uint32_t y = 0; y < height; y++) {
-        fn(ctx, y, row);
+    for (uint32_t y = 0; y < j->height; y++) {
+        j->fn(j->ctx, y, row);
         png_write_row(png, row);
     }
     png_write_end(png, info);
     png_destroy_write_struct(&png, &info);
     free(row);
-    return sf__atomic_close(f, tmp, path, 1);
+    return SF_OK;
+}
+
+int sf__png_write(const char *path, uint32_t width, uint32_t height, int channels, int depth,
+                  sf__png_row_fn fn, void *ctx)
+{
+    png_job j = {path, width, height, channels, depth, fn, ctx};
+    return sf__atomic_write(path, png_body, &j, NULL, NULL);
 }

@@ -275,27 +275,25 @@ const uint32_t *sf_image_scan_labels(const sf_image_scan_t *scan, size_t *n_out)
 
 /* ---- files ---------------------------------------------------------------------- */
 
+static int scan_csv_body(FILE *f, const void *ctx)
+{
+    const sf_image_scan_t *scan = ctx;
+    fprintf(f, "label,pixels,mass,perimeter_edges,perimeter,rg,shape,cx,cy,xmin,ymin,xmax,ymax,"
+               "touches_border\n");
+    for (size_t i = 0; i < scan->n && !ferror(f); i++) {
+        const sf_image_fragment *g = &scan->frag[i];
+        fprintf(f, "%u,%llu,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%u,%u,%u,%u,%u\n",
+                g->label, (unsigned long long)g->pixels, g->mass, g->perimeter_edges,
+                g->perimeter, g->rg, g->shape, g->cx, g->cy, g->xmin, g->ymin, g->xmax, g->ymax,
+                g->touches_border);
+    }
+    return SF_OK; /* a failed write shows in ferror(f) */
+}
+
 int sf_image_scan_write_csv(const sf_image_scan_t *scan, const char *path)
 {
     if (!scan || !path) return sf__fail(NULL, SF_EINVAL, "sf_image_scan_write_csv: NULL argument");
-    FILE *f;
-    char *tmp;
-    int rc = sf__atomic_open(path, &f, &tmp);
-    if (rc) return rc;
-    int ok = fprintf(f, "label,pixels,mass,perimeter_edges,perimeter,rg,shape,cx,cy,xmin,ymin,"
-                        "xmax,ymax,touches_border\n") > 0;
-    for (size_t i = 0; ok && i < scan->n; i++) {
-        const sf_image_fragment *g = &scan->frag[i];
-        ok = fprintf(f, "%u,%llu,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%u,%u,%u,%u,%u\n",
-                     g->label, (unsigned long long)g->pixels, g->mass, g->perimeter_edges,
-                     g->perimeter, g->rg, g->shape, g->cx, g->cy, g->xmin, g->ymin, g->xmax,
-                     g->ymax, g->touches_border) > 0;
-    }
-    if (!ok) {
-        (void)sf__atomic_close(f, tmp, path, 0);
-        return sf__fail(NULL, SF_EIO, "write error on '%s'", path);
-    }
-    return sf__atomic_close(f, tmp, path, 1);
+    return sf__atomic_write(path, scan_csv_body, scan, NULL, "sf_image_scan_write_csv");
 }
 
 static void label_row(void *ctx, uint32_t y, uint8_t *row)
