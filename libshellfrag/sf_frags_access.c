@@ -80,26 +80,15 @@ int sf_frags_get_summary(const sf_frags_t *fr, sf_frags_summary *s)
     return SF_OK;
 }
 
-int sf_frags_write_csv(const sf_frags_t *fr, const char *path)
+static int frags_csv_body(FILE *f, const void *ctx)
 {
-    if (!fr || !path)
-        return sf__fail(NULL, SF_EINVAL, "sf_frags_write_csv: %s is NULL",
-                        fr ? "path" : "fragment set");
-    size_t len = strlen(path);
-    char *tmp = malloc(len + 16);
-    if (!tmp) return sf__fail(NULL, SF_ENOMEM, "temporary path for %s", path);
-    snprintf(tmp, len + 16, "%s.tmp%u", path, (unsigned)(sf__mix64((uint64_t)(uintptr_t)fr) & 0xffffu));
-    FILE *f = fopen(tmp, "w");
-    if (!f) {
-        free(tmp);
-        return sf__fail(NULL, SF_EIO, "cannot open %s for writing", path);
-    }
+    const sf_frags_t *fr = ctx;
     fprintf(f, "# libshellfrag %s fragments: %zu fragments of %zu nodes, %zu of %zu edges broken\n",
             sf_version_string(), fr->n_frags, fr->n_nodes, fr->n_broken, fr->n_edges);
     fprintf(f, "index,mass,n_nodes,first_node,com0_x,com0_y,com0_z,com_x,com_y,com_z,rg0,rg,"
                "gyr0_1,gyr0_2,gyr0_3,gyr_1,gyr_2,gyr_3,area,n_broken,shape,p_x,p_y,p_z,"
                "kinetic\n");
-    for (size_t k = 0; k < fr->n_frags; k++) {
+    for (size_t k = 0; k < fr->n_frags && !ferror(f); k++) {
         const double *c0 = fr->com0 + 3 * k, *c = fr->com + 3 * k, *g0 = fr->gyr0 + 3 * k,
                      *g = fr->gyr + 3 * k, *p = fr->momentum + 3 * k;
         fprintf(f,
@@ -109,15 +98,15 @@ int sf_frags_write_csv(const sf_frags_t *fr, const char *path)
                 c[1], c[2], fr->rg0[k], fr->rg[k], g0[0], g0[1], g0[2], g[0], g[1], g[2],
                 fr->area[k], fr->n_boundary[k], fr->shape[k], p[0], p[1], p[2], fr->kinetic[k]);
     }
-    int bad = ferror(f);
-    bad |= fclose(f) != 0;
-    if (bad || rename(tmp, path) != 0) {
-        remove(tmp);
-        free(tmp);
-        return sf__fail(NULL, SF_EIO, "writing %s failed", path);
-    }
-    free(tmp);
-    return SF_OK;
+    return SF_OK; /* a failed write shows in ferror(f) */
+}
+
+int sf_frags_write_csv(const sf_frags_t *fr, const char *path)
+{
+    if (!fr || !path)
+        return sf__fail(NULL, SF_EINVAL, "sf_frags_write_csv: %s is NULL",
+                        fr ? "path" : "fragment set");
+    return sf__atomic_write(path, frags_csv_body, fr, NULL, "sf_frags_write_csv");
 }
 
 /* Closed-form eigenvalues of a symmetric 3x3 matrix (Smith 1961), clamped so that

@@ -1,8 +1,24 @@
-/* CSV tables with a comment line and a header line; atomic temp + rename. */
+/* CSV tables with a comment line and a header line, written atomically (sf_file.c). */
 #include <stdio.h>
 #include <stdlib.h>
 
 #include "sf_stats_internal.h"
+
+typedef struct csv_table {
+    const char *comment, *columns;
+    const double *data;
+    size_t n_rows, n_cols;
+} csv_table;
+
+static int csv_body(FILE *f, const void *ctx)
+{
+    const csv_table *t = ctx;
+    fprintf(f, "# %s\n%s\n", t->comment ? t->comment : "libshellfrag table", t->columns);
+    for (size_t r = 0; r < t->n_rows && !ferror(f); r++)
+        for (size_t c = 0; c < t->n_cols; c++)
+            fprintf(f, "%.17g%c", t->data[r * t->n_cols + c], c + 1 < t->n_cols ? ',' : '\n');
+    return SF_OK; /* a failed write shows in ferror(f) */
+}
 
 int sf_stats_write_csv(const char *path, const char *comment, const char *columns,
                        const double *data, size_t n_rows, size_t n_cols)
@@ -21,26 +37,6 @@ int sf_stats_write_csv(const char *path, const char *comment, const char *column
                         names, n_cols);
     if (comment && strpbrk(comment, "\r\n"))
         return sf__fail(NULL, SF_EINVAL, "comment contains a line break, need one line");
-    size_t len = strlen(path);
-    char *tmp = malloc(len + 8);
-    if (!tmp) return sf__fail(NULL, SF_ENOMEM, "temporary path for %s", path);
-    snprintf(tmp, len + 8, "%s.tmp", path);
-    FILE *f = fopen(tmp, "w");
-    if (!f) {
-        free(tmp);
-        return sf__fail(NULL, SF_EIO, "cannot open %s for writing", path);
-    }
-    fprintf(f, "# %s\n%s\n", comment ? comment : "libshellfrag table", columns);
-    for (size_t r = 0; r < n_rows; r++)
-        for (size_t c = 0; c < n_cols; c++)
-            fprintf(f, "%.17g%c", data[r * n_cols + c], c + 1 < n_cols ? ',' : '\n');
-    int bad = ferror(f);
-    bad |= fclose(f) != 0;
-    if (bad || rename(tmp, path) != 0) {
-        remove(tmp);
-        free(tmp);
-        return sf__fail(NULL, SF_EIO, "writing %s failed", path);
-    }
-    free(tmp);
-    return SF_OK;
+    csv_table t = {comment, columns, data, n_rows, n_cols};
+    return sf__atomic_write(path, csv_body, &t, NULL, "sf_stats_write_csv");
 }
