@@ -1,11 +1,12 @@
-/* Atomic file writes shared by every module: the content goes to a new temporary file
- * in the target's directory, is flushed to disk, and is renamed over the target only if
- * every step succeeded. A failed write leaves the old file untouched and no temporary
- * behind. */
+/* Whole-file I/O shared by every module. Writes are atomic: the content goes to a new
+ * temporary file in the target's directory, is flushed to disk, and is renamed over the
+ * target only if every step succeeded, so a failed write leaves the old file untouched
+ * and no temporary behind. Reads of the binary formats load a bounded regular file. */
 #include <errno.h>
 #include <fcntl.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -100,5 +101,46 @@ int sf__atomic_write(const char *path, sf__write_body_fn body, const void *ctx,
         return rc;
     }
     free(tmp);
+    return SF_OK;
+}
+
+int sf__read_file(const char *path, uint64_t max_size, const char *kind, int missing_code,
+                  const char *what, unsigned char **buf_out, size_t *size_out)
+{
+    *buf_out = NULL;
+    *size_out = 0;
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        int e = errno;
+        return sf__fail(NULL, e == ENOENT ? missing_code : SF_EIO, "%s: cannot open '%s': %s",
+                        what, path, strerror(e));
+    }
+    struct stat st;
+    if (fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode)) {
+        fclose(f);
+        return sf__fail(NULL, SF_EIO, "%s: '%s' is not a regular file", what, path);
+    }
+    /* refuse before allocating: a huge or hostile file must not exhaust memory */
+    if ((uint64_t)st.st_size > max_size) {
+        fclose(f);
+        return sf__fail(NULL, SF_EFORMAT, "%s: '%s' has %lld bytes, more than any %s", what,
+                        path, (long long)st.st_size, kind);
+    }
+    size_t size = (size_t)st.st_size;
+    unsigned char *buf = malloc(size ? size : 1);
+    if (!buf) {
+        fclose(f);
+        return sf__fail(NULL, SF_ENOMEM, "%s: no memory for %zu bytes", what, size);
+    }
+    size_t got = fread(buf, 1, size, f);
+    int e = ferror(f) ? errno : 0;
+    fclose(f);
+    if (got != size) {
+        free(buf);
+        return sf__fail(NULL, SF_EIO, "%s: reading '%s' failed: %s", what, path,
+                        e ? strerror(e) : "the file shrank while being read");
+    }
+    *buf_out = buf;
+    *size_out = size;
     return SF_OK;
 }

@@ -128,6 +128,16 @@ int sf__atomic_write(const char *path, sf__write_body_fn body, const void *ctx,
                      char *handle_errbuf, const char *what);
 
 /*
+ * Read a whole regular file of at most max_size bytes into a new buffer (*buf_out, free
+ * with free(); *size_out bytes). Messages start with what and call the file "a <kind>"
+ * ("mesh file"). Returns SF_OK; missing_code (SF_EIO or SF_ENOTFOUND) if path does not
+ * exist; SF_EIO (cannot open, not a regular file, read error); SF_EFORMAT (larger than
+ * max_size, refused before allocating); SF_ENOMEM. On failure *buf_out is NULL.
+ */
+int sf__read_file(const char *path, uint64_t max_size, const char *kind, int missing_code,
+                  const char *what, unsigned char **buf_out, size_t *size_out);
+
+/*
  * FNV-1a 64 over n bytes, continuing from h (start with SF__FNV1A64_OFFSET). The
  * checksum of every binary file format (mesh, checkpoint, sweep result): changing it
  * invalidates saved files and the fuzz seed corpora.

@@ -8,10 +8,8 @@
  * payload. Only the primary data is stored; load rebuilds every derived array with the
  * same code as create, so a loaded mesh is bitwise identical to the saved one, and a
  * file that passes the checksum but is not a closed outward mesh is still refused. */
-#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
-#include <sys/stat.h>
 
 #include "sf_mesh_internal.h"
 
@@ -195,33 +193,12 @@ int sf_mesh_load(sf_mesh_t **out, const char *path)
     if (!out) return sf__fail(NULL, SF_EINVAL, "sf_mesh_load: out is NULL");
     *out = NULL;
     if (!path) return sf__fail(NULL, SF_EINVAL, "sf_mesh_load: path is NULL");
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return sf__fail(NULL, SF_EIO, "sf_mesh_load: cannot open '%s': %s", path, strerror(errno));
-    struct stat st;
-    if (fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode)) {
-        fclose(f);
-        return sf__fail(NULL, SF_EIO, "sf_mesh_load: '%s' is not a regular file", path);
-    }
-    size_t size = (size_t)st.st_size;
-    if ((uint64_t)st.st_size > HEADER_SIZE + payload_bytes(SF__MESH_MAX_POINTS)) {
-        fclose(f);
-        return sf__fail(NULL, SF_EFORMAT, "sf_mesh_load: '%s' has %lld bytes, more than any "
-                        "mesh file", path, (long long)st.st_size);
-    }
-    unsigned char *buf = malloc(size ? size : 1);
-    if (!buf) {
-        fclose(f);
-        return sf__fail(NULL, SF_ENOMEM, "sf_mesh_load: no memory for %zu bytes", size);
-    }
-    size_t got = fread(buf, 1, size, f);
-    int err = ferror(f);
-    fclose(f);
-    int rc;
-    if (err || got != size)
-        rc = sf__fail(NULL, SF_EIO, "sf_mesh_load: reading '%s' failed", path);
-    else
-        rc = sf_mesh_load_buffer(out, buf, size);
+    unsigned char *buf;
+    size_t size;
+    int rc = sf__read_file(path, HEADER_SIZE + payload_bytes(SF__MESH_MAX_POINTS), "mesh file",
+                           SF_EIO, "sf_mesh_load", &buf, &size);
+    if (rc) return rc;
+    rc = sf_mesh_load_buffer(out, buf, size);
     free(buf);
     return rc;
 }

@@ -1,10 +1,8 @@
 /* Per-realization results of a sweep: creation from fragments, the checksummed file
  * format (sf_sweep.h), atomic saving, loading with integrity checks, and matching a
  * result against the job of a sweep that should have produced it. */
-#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
-#include <sys/stat.h>
 
 #include "sf_sweep_internal.h"
 
@@ -320,35 +318,13 @@ int sf_sweep_result_load(sf_sweep_result_t **out, const char *path)
     if (!out) return sf__fail(NULL, SF_EINVAL, "sf_sweep_result_load: out is NULL");
     *out = NULL;
     if (!path) return sf__fail(NULL, SF_EINVAL, "sf_sweep_result_load: path is NULL");
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        int e = errno;
-        return sf__fail(NULL, e == ENOENT ? SF_ENOTFOUND : SF_EIO,
-                        "sf_sweep_result_load: cannot open '%s': %s", path, strerror(e));
-    }
-    struct stat st;
-    if (fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode)) {
-        fclose(f);
-        return sf__fail(NULL, SF_EIO, "sf_sweep_result_load: '%s' is not a regular file", path);
-    }
+    unsigned char *b;
+    size_t size;
     /* The largest valid file holds one fragment per node of a uint32 mesh. */
-    if ((uint64_t)st.st_size > (uint64_t)file_bytes(SF__SWEEP_MAX_FRAGMENTS)) {
-        fclose(f);
-        return sf__fail(NULL, SF_EFORMAT, "sf_sweep_result_load: '%s' has %lld bytes, more than "
-                        "any result file", path, (long long)st.st_size);
-    }
-    size_t size = (size_t)st.st_size;
-    unsigned char *b = malloc(size ? size : 1);
-    if (!b) {
-        fclose(f);
-        return sf__fail(NULL, SF_ENOMEM, "sf_sweep_result_load: no memory for %zu bytes", size);
-    }
-    size_t got = fread(b, 1, size, f);
-    int err = ferror(f);
-    fclose(f);
-    int rc;
-    if (err) rc = sf__fail(NULL, SF_EIO, "sf_sweep_result_load: reading '%s' failed", path);
-    else rc = sf_sweep_result_load_buffer(out, b, got);
+    int rc = sf__read_file(path, file_bytes(SF__SWEEP_MAX_FRAGMENTS), "result file",
+                           SF_ENOTFOUND, "sf_sweep_result_load", &b, &size);
+    if (rc) return rc;
+    rc = sf_sweep_result_load_buffer(out, b, size);
     if (rc == SF_EFORMAT) {
         char msg[SF__ERRMSG_LEN];
         snprintf(msg, sizeof msg, "%s", sf_last_error());
