@@ -81,6 +81,36 @@ struct sf_breakup {
     size_t n_records;
 };
 
+/* Pairs of sibling nodes taken from one level at a time by the streaming walk
+ * (sf_breakup_levels.c); a level never holds more than twice this many. */
+#define SF__BK_BATCH 128
+
+/* Per-thread scratch for walking one tree and folding it into the statistics. */
+typedef struct sf__bk_scratch {
+    uint64_t cnt[SF__BK_NCELL];         /* final fragments per (g, i) cell of this tree */
+    uint16_t touched[SF__BK_NCELL + 1]; /* nonzero cells; + 1: a write one slot past the list */
+    uint32_t n_touched, last_pairs;     /* pairs counted into last[] since its last flush */
+    uint64_t *wsum;                     /* [nb_rg], mass units 2^(G-g) per R_g bin of the tree */
+    /* level queues of the streaming walk: sibling pairs (hash input of the left one, i) */
+    uint64_t qx[SF__BK_GMAX][2 * SF__BK_BATCH];
+    uint32_t qi[SF__BK_GMAX][2 * SF__BK_BATCH];
+    uint32_t qn[SF__BK_GMAX];
+    uint64_t last[SF__BK_GMAX]; /* packed counts of level G - 1 pairs per i, see there */
+} sf__bk_scratch;
+
+/* Add n final fragments to cell c of the tree (branch-free touched list). */
+static inline void sf__bk_count(uint64_t *restrict cnt, uint16_t *restrict touched,
+                                uint32_t *nt, unsigned c, uint64_t n)
+{
+    uint64_t old = cnt[c];
+    cnt[c] = old + n;
+    touched[*nt] = (uint16_t)c;
+    *nt += (old == 0) & (n != 0);
+}
+
+/* Walk the tree of key level by level into ws->cnt / ws->touched (streaming mode). */
+void sf__bk_walk_levels(const sf__bk_tables *t, uint64_t key, sf__bk_scratch *ws);
+
 int sf__breakup_options_load(sf_breakup_options *out, const sf_breakup_options *user);
 void sf__breakup_tables_init(sf__bk_tables *t, const sf_breakup_options *o);
 int sf__bk_stats_alloc(sf__bk_stats *s, const sf__bk_tables *t);

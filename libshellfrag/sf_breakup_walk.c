@@ -1,6 +1,8 @@
 /*
  * The break-up model itself: a depth-first walk over each initial fragment's binary
- * tree, and the parallel drivers of the two modes.
+ * tree (full mode, which stores the fragments in this order), and the parallel drivers
+ * of the two modes. Streaming mode walks the same trees level by level
+ * (sf_breakup_levels.c), which is faster and gives the same counts.
  *
  * Random numbers are counter-based: tree node `id` (root 1, children 2 id and 2 id + 1,
  * so id encodes the lineage) of initial fragment f gets sf__mix64(key_f + id * phi),
@@ -23,15 +25,7 @@
 
 #define PHI 0x9e3779b97f4a7c15ULL
 
-enum { LEAF_COUNT, LEAF_CELLS, LEAF_RECORD };
-
-/* Per-thread scratch for folding one tree into the statistics. */
-typedef struct walk_scratch {
-    uint64_t cnt[SF__BK_NCELL];
-    uint16_t touched[SF__BK_NCELL + 1]; /* + 1: a leaf writes one slot past the list */
-    uint32_t n_touched, pad_;
-    uint64_t *wsum; /* [nb_rg], mass units 2^(G-g) per R_g bin of the current tree */
-} walk_scratch;
+enum { LEAF_COUNT, LEAF_RECORD };
 
 static inline uint64_t tree_key(const sf__bk_tables *t, uint64_t f)
 {
@@ -46,8 +40,7 @@ static inline uint64_t initial_u(const sf_breakup_options *o, uint64_t key)
 }
 
 static inline __attribute__((always_inline)) uint64_t
-walk_tree(const sf__bk_tables *t, uint64_t key, int mode, walk_scratch *ws, uint64_t *rec,
-          uint64_t f)
+walk_tree(const sf__bk_tables *t, uint64_t key, int mode, uint64_t *rec, uint64_t f)
 {
     const unsigned G = t->G;
     const uint64_t bthr = t->break_thr;
@@ -74,16 +67,7 @@ walk_tree(const sf__bk_tables *t, uint64_t key, int mode, walk_scratch *ws, uint
             r = r_left;
             continue;
         }
-        if (mode == LEAF_CELLS) {
-            /* branch-free: the touched list grows only when the cell was empty */
-            unsigned c = ((g * (g + 1)) >> 1) + i;
-            uint64_t old = ws->cnt[c];
-            ws->cnt[c] = old + 1;
-            ws->touched[ws->n_touched] = (uint16_t)c;
-            ws->n_touched += old == 0;
-        } else if (mode == LEAF_RECORD) {
-            rec[n] = f << 12 | (uint64_t)g << 6 | i;
-        }
+        if (mode == LEAF_RECORD) rec[n] = f << 12 | (uint64_t)g << 6 | i;
         n++;
         unsigned tz = (unsigned)__builtin_ctzll(~id);
         if (tz > g) break; /* climbed past the root: the tree is done */
@@ -96,7 +80,7 @@ walk_tree(const sf__bk_tables *t, uint64_t key, int mode, walk_scratch *ws, uint
 }
 
 /* Fold the cells of one tree (initial mass u) into st; clears the scratch. */
-static void fold_tree(const sf__bk_tables *t, uint64_t u, walk_scratch *ws, sf__bk_stats *st)
+static void fold_tree(const sf__bk_tables *t, uint64_t u, sf__bk_scratch *ws, sf__bk_stats *st)
 {
     const unsigned G = t->G, qm = t->qm, qr = t->qr;
     const double lu = log2((double)u);
@@ -147,7 +131,7 @@ static uint64_t chunk_of(uint64_t n0, int nt)
 /* Per-thread statistics and scratch; merged into st in thread order (integers). */
 typedef struct thread_part {
     sf__bk_stats st;
-    walk_scratch *ws;
+    sf__bk_scratch *ws;
 } thread_part;
 
 static int parts_alloc(thread_part *parts, int nt, const sf__bk_tables *t)
@@ -185,7 +169,7 @@ static void run_stream(const sf_breakup_options *o, const sf__bk_tables *t, thre
 #pragma omp for schedule(dynamic, chunk)
         for (uint64_t f = 0; f < n0; f++) {
             uint64_t key = tree_key(t, f);
-            walk_tree(t, key, LEAF_CELLS, me->ws, NULL, f);
+            sf__bk_walk_levels(t, key, me->ws);
             fold_tree(t, initial_u(o, key), me->ws, &me->st);
         }
     }
@@ -214,7 +198,7 @@ static int run_full(const sf_breakup_options *o, const sf__bk_tables *t, thread_
 #pragma omp parallel for num_threads(nt) schedule(dynamic, chunk)
     for (uint64_t f = 0; f < n0; f++) {
         uint64_t key = tree_key(t, f);
-        off[f + 1] = walk_tree(t, key, LEAF_COUNT, NULL, NULL, f);
+        off[f + 1] = walk_tree(t, key, LEAF_COUNT, NULL, f);
         u[f] = initial_u(o, key);
     }
     off[0] = 0;
@@ -239,13 +223,13 @@ static int run_full(const sf_breakup_options *o, const sf__bk_tables *t, thread_
     }
 #pragma omp parallel for num_threads(nt) schedule(dynamic, chunk)
     for (uint64_t f = 0; f < n0; f++)
-        walk_tree(t, tree_key(t, f), LEAF_RECORD, NULL, rec + off[f], f);
+        walk_tree(t, tree_key(t, f), LEAF_RECORD, rec + off[f], f);
 #pragma omp parallel num_threads(nt)
     {
         thread_part *me = &parts[omp_get_thread_num()];
 #pragma omp for schedule(dynamic, chunk)
         for (uint64_t f = 0; f < n0; f++) {
-            walk_scratch *ws = me->ws;
+            sf__bk_scratch *ws = me->ws;
             for (uint64_t k = off[f]; k < off[f + 1]; k++) {
                 unsigned g = (unsigned)(rec[k] >> 6) & 63u, i = (unsigned)rec[k] & 63u;
                 unsigned c = ((g * (g + 1)) >> 1) + i;
