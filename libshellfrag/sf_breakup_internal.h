@@ -89,13 +89,13 @@ struct sf_breakup {
 typedef struct sf__bk_scratch {
     uint64_t cnt[SF__BK_NCELL];         /* final fragments per (g, i) cell of this tree */
     uint16_t touched[SF__BK_NCELL + 1]; /* nonzero cells; + 1: a write one slot past the list */
-    uint32_t n_touched, last_pairs;     /* pairs counted into last[] since its last flush */
-    uint64_t *wsum;                     /* [nb_rg], mass units 2^(G-g) per R_g bin of the tree */
-    /* level queues of the streaming walk: sibling pairs (hash input of the left one, i) */
-    uint64_t qx[SF__BK_GMAX][2 * SF__BK_BATCH];
-    uint32_t qi[SF__BK_GMAX][2 * SF__BK_BATCH];
+    uint32_t n_touched, pad_;
+    uint64_t *wsum; /* [nb_rg], mass units 2^(G-g) per R_g bin of the tree */
+    /* level queues of the streaming walk: sibling pairs (hash state of the left one, i) */
+    uint64_t q[SF__BK_GMAX][2 * SF__BK_BATCH][2];
     uint32_t qn[SF__BK_GMAX];
-    uint64_t last[SF__BK_GMAX]; /* packed counts of level G - 1 pairs per i, see there */
+    uint32_t pad2_;
+    uint64_t bcnt[SF__BK_GMAX + 1]; /* counts per i of one batch, see sf_breakup_levels.c */
 } sf__bk_scratch;
 
 /* Add n final fragments to cell c of the tree (branch-free touched list). */

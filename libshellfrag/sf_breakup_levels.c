@@ -17,97 +17,97 @@
  * Memory stays bounded whatever the tree size: the deepest non-empty level is always
  * taken next, so a level receives children only while it is empty and never holds more
  * than 2 SF__BK_BATCH pairs. Pairs of level G - 1 have only final children: they are
- * counted into a packed per-i accumulator instead of being queued.
+ * counted, not queued.
+ *
+ * A queued pair is (z, i), z = key + id phi + phi the state sf__mix64 hashes for its
+ * left node (id even), z + phi that of the right one; the children pairs of the two have
+ * states 2 z - (key + phi) and that + 2 phi. Final fragments of a batch are counted per
+ * i in bcnt (with a bit mask of the i seen) and folded into the cells once per batch.
  */
 #include "sf_breakup_internal.h"
 
 #define PHI 0x9e3779b97f4a7c15ULL
 #define LO32 0xffffffffULL
 
-/* Fields of ws->last[i]: final pairs of level G - 1, final halves of its broken pairs
- * that halved b (cell (G, i)) and that halved a (cell (G, i + 1)); 21 bits each. */
+/* Fields of bcnt[i] at level G - 1: final pairs' nodes, final halves that halved b
+ * (cell (G, i)) and that halved a (cell (G, i + 1)), divided by 2; 21 bits each, and a
+ * batch adds at most 2 SF__BK_BATCH to a field. */
 #define LAST_SHIFT 21
 #define LAST_MASK ((1ULL << LAST_SHIFT) - 1)
-#define LAST_MAX_PAIRS (1u << 19) /* a field grows by at most 2 per pair */
+
+typedef uint64_t pair_t[2];
 
 static inline unsigned cell_of(unsigned g, unsigned i) { return ((g * (g + 1)) >> 1) + i; }
 
-/* One batch of pairs of level g < G - 1: count the final nodes, queue the broken ones'
- * children into (dx, di). Returns the number of pairs queued. */
-static uint32_t level_pairs(const uint64_t *restrict sx, const uint32_t *restrict si, uint32_t n,
-                            uint64_t key, uint64_t bthr, const uint64_t *restrict thr2,
-                            unsigned cbase, uint64_t *restrict dx, uint32_t *restrict di,
-                            uint64_t *restrict cnt, uint16_t *restrict touched, uint32_t *nt_io)
+/* n pairs of level g < G - 1: queue the broken nodes' children into dst (*m_out pairs),
+ * count the final nodes into bcnt. tb[2 i] is the side threshold of shape d = 2 i - g.
+ * Returns the mask of the i counted. */
+static uint64_t batch_queue(const pair_t *restrict src, uint32_t n, uint64_t kp, uint64_t bthr,
+                            const uint64_t *restrict tb, pair_t *restrict dst,
+                            uint64_t *restrict bcnt, uint32_t *m_out)
 {
-    uint32_t m = 0, nt = *nt_io;
+    uint64_t seen = 0;
+    uint32_t m = 0;
     for (uint32_t k = 0; k < n; k++) {
-        const uint64_t x = sx[k];
-        const uint32_t i = si[k];
-        const uint64_t r0 = sf__mix64(x), r1 = sf__mix64(x + PHI);
-        const uint64_t th = thr2[2 * i]; /* side threshold of shape d = 2 i - g */
+        const uint64_t z = src[k][0], i = src[k][1];
+        /* sf__mix64 adds phi first: these are the hashes of node id and id + 1 */
+        const uint64_t r0 = sf__mix64(z - PHI), r1 = sf__mix64(z);
+        const uint64_t th = tb[2 * i];
         const uint32_t b0 = (r0 & LO32) < bthr, b1 = (r1 & LO32) < bthr;
-        const uint32_t s0 = (r0 >> 32) < th, s1 = (r1 >> 32) < th;
-        const uint64_t xc = 2 * x - key; /* key + 2 id phi: first child of the left node */
-        dx[m] = xc;
-        di[m] = i + s0;
+        const uint64_t zc = 2 * z - kp;
+        dst[m][0] = zc;
+        dst[m][1] = i + ((r0 >> 32) < th);
         m += b0;
-        dx[m] = xc + 2 * PHI;
-        di[m] = i + s1;
+        dst[m][0] = zc + 2 * PHI;
+        dst[m][1] = i + ((r1 >> 32) < th);
         m += b1;
-        sf__bk_count(cnt, touched, &nt, cbase + i, 2 - b0 - b1);
+        bcnt[i] += 2 - b0 - b1;
+        seen |= 1ULL << i;
     }
-    *nt_io = nt;
-    return m;
+    *m_out = m;
+    return seen;
 }
 
-/* One batch of pairs of level G - 1 into the packed accumulator last[i]. */
-static void last_pairs(const uint64_t *restrict sx, const uint32_t *restrict si, uint32_t n,
-                       uint64_t bthr, const uint64_t *restrict thr2, uint64_t *restrict last)
+/* n pairs of level G - 1: every node is final or breaks into two final halves; counted
+ * into the packed fields of bcnt. Returns the mask of the i counted. */
+static uint64_t batch_last(const pair_t *restrict src, uint32_t n, uint64_t bthr,
+                           const uint64_t *restrict tb, uint64_t *restrict bcnt)
 {
+    uint64_t seen = 0;
     for (uint32_t k = 0; k < n; k++) {
-        const uint64_t x = sx[k];
-        const uint32_t i = si[k];
-        const uint64_t r0 = sf__mix64(x), r1 = sf__mix64(x + PHI);
-        const uint64_t th = thr2[2 * i];
+        const uint64_t z = src[k][0], i = src[k][1];
+        const uint64_t r0 = sf__mix64(z - PHI), r1 = sf__mix64(z);
+        const uint64_t th = tb[2 * i];
         const uint64_t b0 = (r0 & LO32) < bthr, b1 = (r1 & LO32) < bthr;
         const uint64_t a0 = b0 & ((r0 >> 32) < th), a1 = b1 & ((r1 >> 32) < th);
         const uint64_t na = a0 + a1, nb = b0 + b1 - na;
-        last[i] += (2 - b0 - b1) + (nb << LAST_SHIFT) + (na << (2 * LAST_SHIFT));
+        bcnt[i] += (2 - b0 - b1) + (nb << LAST_SHIFT) + (na << (2 * LAST_SHIFT));
+        seen |= 1ULL << i;
     }
-}
-
-static void flush_last(unsigned G, sf__bk_scratch *ws)
-{
-    const unsigned cl = cell_of(G - 1, 0), cg = cell_of(G, 0);
-    for (unsigned i = 0; i < G; i++) {
-        const uint64_t v = ws->last[i];
-        if (!v) continue;
-        ws->last[i] = 0;
-        sf__bk_count(ws->cnt, ws->touched, &ws->n_touched, cl + i, v & LAST_MASK);
-        sf__bk_count(ws->cnt, ws->touched, &ws->n_touched, cg + i,
-                     2 * ((v >> LAST_SHIFT) & LAST_MASK));
-        sf__bk_count(ws->cnt, ws->touched, &ws->n_touched, cg + i + 1,
-                     2 * (v >> (2 * LAST_SHIFT)));
-    }
-    ws->last_pairs = 0;
+    return seen;
 }
 
 void sf__bk_walk_levels(const sf__bk_tables *t, uint64_t key, sf__bk_scratch *ws)
 {
     const unsigned G = t->G;
-    const uint64_t bthr = t->break_thr;
+    const uint64_t bthr = t->break_thr, kp = key + PHI;
+    uint64_t *restrict cnt = ws->cnt, *restrict bcnt = ws->bcnt;
+    uint16_t *restrict touched = ws->touched;
+    uint32_t nt = ws->n_touched;
     const uint64_t r = sf__mix64(key + PHI); /* the root, id 1 */
     if (G == 0 || (r & LO32) >= bthr) {
-        sf__bk_count(ws->cnt, ws->touched, &ws->n_touched, 0, 1);
+        sf__bk_count(cnt, touched, &nt, 0, 1);
+        ws->n_touched = nt;
         return;
     }
     const unsigned s = (r >> 32) < t->side_thr[SF__BK_DOFF];
     if (G == 1) {
-        sf__bk_count(ws->cnt, ws->touched, &ws->n_touched, cell_of(1, s), 2);
+        sf__bk_count(cnt, touched, &nt, cell_of(1, s), 2);
+        ws->n_touched = nt;
         return;
     }
-    ws->qx[1][0] = key + 2 * PHI;
-    ws->qi[1][0] = s;
+    ws->q[1][0][0] = key + 3 * PHI; /* id 2 */
+    ws->q[1][0][1] = s;
     ws->qn[1] = 1;
     unsigned g = 1;
     for (;;) {
@@ -118,18 +118,31 @@ void sf__bk_walk_levels(const sf__bk_tables *t, uint64_t key, sf__bk_scratch *ws
         }
         if (n > SF__BK_BATCH) n = SF__BK_BATCH;
         const uint32_t from = ws->qn[g] -= n; /* take the last n, like a stack */
-        const uint64_t *thr2 = t->side_thr + SF__BK_DOFF - g;
+        const uint64_t *tb = t->side_thr + SF__BK_DOFF - g;
+        const unsigned c0 = cell_of(g, 0);
         if (g + 1 < G) {
-            uint32_t m = level_pairs(ws->qx[g] + from, ws->qi[g] + from, n, key, bthr, thr2,
-                                     cell_of(g, 0), ws->qx[g + 1], ws->qi[g + 1], ws->cnt,
-                                     ws->touched, &ws->n_touched);
-            ws->qn[g + 1] = m;
-            g += m != 0;
+            uint32_t m;
+            uint64_t seen = batch_queue(ws->q[g] + from, n, kp, bthr, tb, ws->q[g + 1], bcnt, &m);
+            for (; seen; seen &= seen - 1) {
+                const unsigned i = (unsigned)__builtin_ctzll(seen);
+                sf__bk_count(cnt, touched, &nt, c0 + i, bcnt[i]);
+                bcnt[i] = 0;
+            }
+            if (m) { /* the children first: this keeps the queues bounded */
+                ws->qn[++g] = m;
+            }
         } else {
-            if (ws->last_pairs + n > LAST_MAX_PAIRS) flush_last(G, ws);
-            ws->last_pairs += n;
-            last_pairs(ws->qx[g] + from, ws->qi[g] + from, n, bthr, thr2, ws->last);
+            const unsigned cg = cell_of(G, 0);
+            for (uint64_t seen = batch_last(ws->q[g] + from, n, bthr, tb, bcnt); seen;
+                 seen &= seen - 1) {
+                const unsigned i = (unsigned)__builtin_ctzll(seen);
+                const uint64_t v = bcnt[i];
+                bcnt[i] = 0;
+                sf__bk_count(cnt, touched, &nt, c0 + i, v & LAST_MASK);
+                sf__bk_count(cnt, touched, &nt, cg + i, 2 * ((v >> LAST_SHIFT) & LAST_MASK));
+                sf__bk_count(cnt, touched, &nt, cg + i + 1, 2 * (v >> (2 * LAST_SHIFT)));
+            }
         }
     }
-    if (ws->last_pairs) flush_last(G, ws);
+    ws->n_touched = nt;
 }
