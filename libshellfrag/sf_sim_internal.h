@@ -1,6 +1,8 @@
 /* Private definition of the simulation handle, shared by the sf_sim*.c files. */
 #ifndef SHELLFRAG_SF_SIM_INTERNAL_H
 #define SHELLFRAG_SF_SIM_INTERNAL_H
+#include <float.h>
+#include <math.h>
 #include <stdatomic.h>
 
 #include "shellfrag/sf_sim.h"
@@ -26,6 +28,8 @@ typedef struct sf__block {
     uint32_t lo, hi, in_lo, in_hi;
     uint32_t n_cand;
     uint32_t diverged; /* the last drift left a node non-finite or beyond x_limit */
+    uint32_t pre_bad;  /* the same for the drifts done inside the force loop */
+    uint32_t pad_;
 } sf__block;
 
 struct sf_sim {
@@ -36,8 +40,15 @@ struct sf_sim {
 
     uint32_t n, ne, nt, nh;
 
-    /* nodes */
+    /* nodes. f is [n][4] (lane 3 is padding) so that the SIMD kernel adds a spring's
+     * force to a node with one vector operation; xp is the same kind of padded copy of
+     * x (the public [n][3] array), kept equal to x by the drift and sf__sim_sync_xp(). */
     double *x, *v, *f, *m, *inv_m, *x0, *dloss, *xprev;
+    double *xp;
+    void *node_arena;  /* the allocation holding x, v, f, xp, inv_m (node_arena()) */
+    /* [n] nodes the force loop must not drift (see one_step): 2 = has a spring to
+     * another thread's block, 1 = endpoint of this step's break candidate */
+    uint8_t *defer;
     double *fd; /* [n][3] damping part of f (dashpots + viscous), NULL if undamped: its
                    work in each half kick is the exact energy the damping removes */
     /* springs (internal row order) */
@@ -80,6 +91,9 @@ struct sf_sim {
     uint64_t n_broken;
     double e_input, w_press, e_broken;
     int forces_valid, fused_ok;
+    int simd;          /* 1: the AVX2 spring kernel (chosen at build time by the CPU) */
+    int predrifted;    /* the last force loop also drifted every node without a defer
+                          flag: the next step drifts only the flagged ones */
 
     /* break log */
     sf_sim_break *log;
@@ -109,11 +123,47 @@ typedef struct sf__net {
 int sf__sim_options_load(sf_sim_options *out, const sf_sim_options *user, char *err);
 int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt);
 void sf__sim_compute_forces(sf_sim_t *s, int advanced);
+void sf__sim_sync_xp(sf_sim_t *s);
+/* Rows [B->lo, B->hi) of the undamped spring kernel with AVX2 (sf_sim_kernel_avx2.c):
+ * bitwise the same as the scalar loop of sf_sim_step.c; returns the break candidates
+ * written to cand. Only call when sf__sim_have_avx2(). */
+uint32_t sf__sim_rows_avx2(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkick,
+                           int predrift);
+int sf__sim_have_avx2(void);
 void sf__sim_unload_fresh(sf_sim_t *s);
 int sf__sim_output_step(sf_sim_t *s);
 void sf__sim_energy(const sf_sim_t *s, sf_sim_energy *e);
 int sf__sim_log_push(sf_sim_t *s, uint32_t spring_ext, double strain);
 double sf__hinge_angle(const double *xa, const double *xb, const double *xc, const double *xd,
                        double *ga, double *gb, double *gc, double *gd);
+
+/* The first half kick (a = dt/2m) and drift of one node: v += a f, x += dt v, and the
+ * padded copy xp. The force comes in registers: the force loop has it there, and a
+ * reload right after its vector store would wait for store forwarding. Returns nonzero if the node diverged: a position NaN or beyond xl
+ * (a non-finite velocity makes the position non-finite in this very drift). Used by
+ * the separate drift and inside the force loop (one_step), so both give the same bits. */
+static inline int sf__sim_drift_node(double *restrict x, double *restrict v,
+                                     double *restrict xp, double fx, double fy, double fz,
+                                     double a, double dt, double xl)
+{
+    v[0] += a * fx;
+    v[1] += a * fy;
+    v[2] += a * fz;
+    x[0] += dt * v[0];
+    x[1] += dt * v[1];
+    x[2] += dt * v[2];
+    xp[0] = x[0];
+    xp[1] = x[1];
+    xp[2] = x[2];
+    return !((fabs(x[0]) <= xl) & (fabs(x[1]) <= xl) & (fabs(x[2]) <= xl));
+}
+
+/* A break candidate (i, j) found in block [.., hi): its endpoints keep their position
+ * until the breaks are applied (j >= hi is a boundary node, flagged for good). */
+static inline void sf__sim_defer_pair(uint8_t *defer, uint32_t i, uint32_t j, uint32_t hi)
+{
+    if (!defer[i]) defer[i] = 1;
+    if (j < hi && !defer[j]) defer[j] = 1;
+}
 
 #endif

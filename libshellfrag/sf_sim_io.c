@@ -114,7 +114,7 @@ int sf_sim_save(const sf_sim_t *s, const char *path)
     put_u64(&b, s->steps); put_u64(&b, s->n_broken);
     put(&b, s->x, sizeof(double) * 3 * s->n);
     put(&b, s->v, sizeof(double) * 3 * s->n);
-    put(&b, s->f, sizeof(double) * 3 * s->n);
+    for (uint32_t i = 0; i < s->n; i++) put(&b, s->f + 4 * (size_t)i, sizeof(double) * 3);
     put(&b, s->dloss, sizeof(double) * s->n);
     if (s->fd) put(&b, s->fd, sizeof(double) * 3 * s->n);
     put(&b, s->broken, s->ne);
@@ -189,7 +189,8 @@ int sf_sim_load_buffer(sf_sim_t **out, const void *data, size_t size)
     s->steps = get_u64(&r);
     uint64_t nb = get_u64(&r);
     get_arr(&r, s->x, 3 * (size_t)n, 8); get_arr(&r, s->v, 3 * (size_t)n, 8);
-    get_arr(&r, s->f, 3 * (size_t)n, 8); get_arr(&r, s->dloss, n, 8);
+    for (uint32_t i = 0; i < n; i++) get_arr(&r, s->f + 4 * (size_t)i, 3, 8);
+    get_arr(&r, s->dloss, n, 8);
     if (s->fd) get_arr(&r, s->fd, 3 * (size_t)n, 8);
     get_arr(&r, s->broken, ne, 1);
     if (nt) get_arr(&r, s->tri_on, nt, 1);
@@ -199,7 +200,7 @@ int sf_sim_load_buffer(sf_sim_t **out, const void *data, size_t size)
     if (dt != s->dt) BAD("checkpoint: time step %g differs from the rebuilt %g", dt, s->dt);
     if (nl > ne || nl * sizeof(sf_sim_break) != r.left) BAD("checkpoint: break log size mismatch");
     for (size_t i = 0; i < 3 * (size_t)n; i++)
-        if (!sf__finite(s->x[i]) || !sf__finite(s->v[i]) || !sf__finite(s->f[i]))
+        if (!sf__finite(s->x[i]) || !sf__finite(s->v[i]) || !sf__finite(s->f[4 * (i / 3) + i % 3]))
             BAD("checkpoint: non-finite state value at %zu", i);
     uint64_t cnt = 0;
     for (uint32_t e = 0; e < ne; e++) {

@@ -70,9 +70,13 @@ double sf__hinge_angle(const double *xa, const double *xb, const double *xc, con
 }
 
 /* Spring forces of one block; returns the number of break candidates it recorded. */
-ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, const sf__block *B, const int damped,
-                                     const double hkick)
+ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped,
+                                     const double hkick, const int predrift)
 {
+    uint8_t *restrict defer = s->defer;
+    double *restrict xw = s->x, *restrict xpw = s->xp;
+    const double dt = s->dt, xl = s->x_limit;
+    int bad = 0;
     const double *restrict x = s->x;
     double *restrict f = s->f;
     double *restrict v = s->v;
@@ -83,7 +87,7 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, const sf__block *B, const int 
     const uint32_t lo = B->lo, hi = B->hi;
     uint32_t *restrict cand = s->cand + row[lo];
     uint32_t nc = 0;
-    for (uint32_t i = lo; i < hi; i++) f[3 * i] = f[3 * i + 1] = f[3 * i + 2] = 0.0;
+    for (uint32_t i = lo; i < hi; i++) f[4 * i] = f[4 * i + 1] = f[4 * i + 2] = f[4 * i + 3] = 0.0;
     if (fd)
         for (uint32_t i = lo; i < hi; i++) fd[3 * i] = fd[3 * i + 1] = fd[3 * i + 2] = 0.0;
     /* springs from lower blocks, in spring order: only the reaction on our node j */
@@ -102,13 +106,14 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, const sf__block *B, const int 
             fd[3 * j + 1] -= gd * dy;
             fd[3 * j + 2] -= gd * dz;
         }
-        f[3 * j] -= g * dx;
-        f[3 * j + 1] -= g * dy;
-        f[3 * j + 2] -= g * dz;
+        f[4 * j] -= g * dx;
+        f[4 * j + 1] -= g * dy;
+        f[4 * j + 2] -= g * dz;
     }
+    if (!damped && s->simd) return sf__sim_rows_avx2(s, B, cand, hkick, predrift);
     for (uint32_t i = lo; i < hi; i++) {
         const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
-        double fx = f[3 * i], fy = f[3 * i + 1], fz = f[3 * i + 2];
+        double fx = f[4 * i], fy = f[4 * i + 1], fz = f[4 * i + 2];
         double vxi = 0, vyi = 0, vzi = 0, dfx = 0, dfy = 0, dfz = 0;
         if (damped) {
             vxi = v[3 * i]; vyi = v[3 * i + 1]; vzi = v[3 * i + 2];
@@ -138,23 +143,29 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, const sf__block *B, const int 
             fy += g * dy;
             fz += g * dz;
             if (j < hi) {
-                f[3 * j] -= g * dx;
-                f[3 * j + 1] -= g * dy;
-                f[3 * j + 2] -= g * dz;
+                f[4 * j] -= g * dx;
+                f[4 * j + 1] -= g * dy;
+                f[4 * j + 2] -= g * dz;
             }
-            if (__builtin_expect(r > sp[q].lcrit, 0)) cand[nc++] = q;
+            if (__builtin_expect(r > sp[q].lcrit, 0)) {
+                cand[nc++] = q;
+                if (predrift) sf__sim_defer_pair(defer, i, j, hi);
+            }
         }
         if (damped) { fd[3 * i] = dfx; fd[3 * i + 1] = dfy; fd[3 * i + 2] = dfz; }
-        f[3 * i] = fx;
-        f[3 * i + 1] = fy;
-        f[3 * i + 2] = fz;
+        f[4 * i] = fx;
+        f[4 * i + 1] = fy;
+        f[4 * i + 2] = fz;
         if (hkick != 0.0) {
             const double a = hkick * s->inv_m[i];
             v[3 * i] += a * fx;
             v[3 * i + 1] += a * fy;
             v[3 * i + 2] += a * fz;
+            if (predrift && !defer[i])
+                bad |= sf__sim_drift_node(xw + 3 * i, v + 3 * i, xpw + 4 * i, fx, fy, fz, a, dt, xl);
         }
     }
+    B->pre_bad = (uint32_t)bad;
     return nc;
 }
 
@@ -163,7 +174,7 @@ static void block_node_forces(sf_sim_t *s, const sf__block *B)
 {
     const double gam = s->opt.gamma, kw = s->kwall, zw = s->z_wall;
     for (uint32_t i = B->lo; i < B->hi; i++) {
-        double *fi = s->f + 3 * i, *vi = s->v + 3 * i;
+        double *fi = s->f + 4 * i, *vi = s->v + 3 * i;
         if (gam > 0) {
             double gm = gam * s->m[i], *di = s->fd + 3 * i;
             for (int d = 0; d < 3; d++) {
@@ -224,7 +235,7 @@ static void pressure_forces(sf_sim_t *s, int advanced)
         double n[3];
         area_vector(s->x + 3 * v[0], s->x + 3 * v[1], s->x + 3 * v[2], n);
         for (int k = 0; k < 3; k++)
-            for (int d = 0; d < 3; d++) s->f[3 * v[k] + d] += P * n[d] / 3.0;
+            for (int d = 0; d < 3; d++) s->f[4 * v[k] + d] += P * n[d] / 3.0;
     }
     s->w_press += work;
 }
@@ -258,7 +269,7 @@ static void hinge_forces(sf_sim_t *s)
                                     s->x + 3 * hv[3], g[0], g[1], g[2], g[3]);
         double dth = th - s->hth0[h], a = -s->hk[h] * dth;
         for (int k = 0; k < 4; k++)
-            for (int d = 0; d < 3; d++) s->f[3 * hv[k] + d] += a * g[k][d];
+            for (int d = 0; d < 3; d++) s->f[4 * hv[k] + d] += a * g[k][d];
         if (s->opt.theta_c > 0) {
             uint32_t q = s->hs[h];
             double eps = spring_strain(s, q, NULL), ep = eps > 0 ? eps : 0;
@@ -339,8 +350,8 @@ void sf__sim_unload_fresh(sf_sim_t *s)
          * kick, and its work is booked there like any damping */
         double g = s->k0[q] * (r - s->sp[q].l0) / r;
         for (int e = 0; e < 3; e++) {
-            s->f[3 * i + e] -= g * d[e];
-            s->f[3 * j + e] += g * d[e];
+            s->f[4 * i + e] -= g * d[e];
+            s->f[4 * j + e] += g * d[e];
         }
     }
     for (size_t k = 0; k < s->n_fresh_h; k++) {
@@ -351,7 +362,7 @@ void sf__sim_unload_fresh(sf_sim_t *s)
                                     s->x + 3 * hv[3], g[0], g[1], g[2], g[3]);
         double a = -s->hk[h] * (th - s->hth0[h]);
         for (int v = 0; v < 4; v++)
-            for (int e = 0; e < 3; e++) s->f[3 * hv[v] + e] -= a * g[v][e];
+            for (int e = 0; e < 3; e++) s->f[4 * hv[v] + e] -= a * g[v][e];
     }
     s->n_fresh_sp = s->n_fresh_h = 0;
 }
@@ -392,19 +403,32 @@ static void serial_forces(sf_sim_t *s, int advanced)
     apply_breaks(s);
 }
 
-static void block_forces(sf_sim_t *s, int b, double hkick)
+/* predrift (with hkick only): also drift the nodes for the next step, see one_step. */
+static void block_forces(sf_sim_t *s, int b, double hkick, int predrift)
 {
     sf__block *B = s->blk + b;
-    if (s->c) B->n_cand = block_springs(s, B, 1, 0.0);
-    else if (hkick != 0.0) B->n_cand = block_springs(s, B, 0, hkick);
-    else B->n_cand = block_springs(s, B, 0, 0.0);
+    if (s->c) B->n_cand = block_springs(s, B, 1, 0.0, 0);
+    else if (hkick != 0.0 && predrift) B->n_cand = block_springs(s, B, 0, hkick, 1);
+    else if (hkick != 0.0) B->n_cand = block_springs(s, B, 0, hkick, 0);
+    else B->n_cand = block_springs(s, B, 0, 0.0, 0);
     if (s->opt.gamma > 0 || s->kwall > 0) block_node_forces(s, B);
+}
+
+/* The SIMD kernel reads the padded copy xp: refresh it wherever x may have changed
+ * outside the drift (construction, setters, checkpoint load). */
+void sf__sim_sync_xp(sf_sim_t *s)
+{
+    for (uint32_t i = 0; i < s->n; i++) {
+        for (int d = 0; d < 3; d++) s->xp[4 * i + d] = s->x[3 * i + d];
+        s->xp[4 * i + 3] = 0.0;
+    }
 }
 
 void sf__sim_compute_forces(sf_sim_t *s, int advanced)
 {
+    sf__sim_sync_xp(s);
 #pragma omp parallel num_threads(s->nthreads) if (s->nthreads > 1)
-    block_forces(s, omp_get_thread_num(), 0.0);
+    block_forces(s, omp_get_thread_num(), 0.0, 0);
     serial_forces(s, advanced);
 }
 
@@ -417,7 +441,7 @@ static void damped_kick(sf_sim_t *s, const sf__block *B)
         const double a = h * s->inv_m[i];
         double w = 0;
         for (int d = 0; d < 3; d++) {
-            double v0 = s->v[3 * i + d], v1 = v0 + a * s->f[3 * i + d];
+            double v0 = s->v[3 * i + d], v1 = v0 + a * s->f[4 * i + d];
             w += s->fd[3 * i + d] * (v0 + v1);
             s->v[3 * i + d] = v1;
         }
@@ -425,28 +449,49 @@ static void damped_kick(sf_sim_t *s, const sf__block *B)
     }
 }
 
-/* Half kick and drift of one block. It also flags a diverging state, at the cost of
- * two compares per coordinate: a position that is NaN or beyond x_limit, or a velocity
- * that is not finite (a NaN force makes the velocity NaN in the kick, and the position
- * in the next drift at the latest). */
+/* Half kick and drift of one block, with the divergence check (sf__sim_drift_node). */
 static void block_drift(sf_sim_t *s, int b)
 {
     sf__block *B = s->blk + b;
     const double dt = s->dt, h = 0.5 * dt, xl = s->x_limit;
-    double *restrict x = s->x, *restrict v = s->v;
+    double *restrict x = s->x, *restrict v = s->v, *restrict xp = s->xp;
     const double *restrict f = s->f, *restrict im = s->inv_m;
     int bad = 0;
     if (s->xprev) memcpy(s->xprev + 3 * B->lo, x + 3 * B->lo, sizeof *x * 3 * (B->hi - B->lo));
-    if (s->fd) damped_kick(s, B);
-    for (uint32_t i = B->lo; i < B->hi; i++) {
-        const double a = h * im[i];
-        for (int d = 0; d < 3; d++) {
-            if (!s->fd) v[3 * i + d] += a * f[3 * i + d];
-            x[3 * i + d] += dt * v[3 * i + d];
-            bad |= !(fabs(x[3 * i + d]) <= xl) | !(fabs(v[3 * i + d]) <= DBL_MAX);
-        }
+    if (s->fd) {
+        /* the kick (which also books the damping work) is done: drift only */
+        damped_kick(s, B);
+        for (uint32_t i = B->lo; i < B->hi; i++)
+            for (int d = 0; d < 3; d++) {
+                x[3 * i + d] += dt * v[3 * i + d];
+                xp[4 * i + d] = x[3 * i + d];
+                bad |= !(fabs(x[3 * i + d]) <= xl);
+            }
+    } else {
+        for (uint32_t i = B->lo; i < B->hi; i++)
+            bad |= sf__sim_drift_node(x + 3 * i, v + 3 * i, xp + 4 * i, f[4 * i], f[4 * i + 1],
+                                      f[4 * i + 2], h * im[i], dt, xl);
     }
     B->diverged = (uint32_t)bad;
+}
+
+/* The drift after a force loop that drifted the other nodes already (s->predrifted):
+ * only the flagged nodes (block boundary, break candidates, see one_step), with the
+ * forces as the breaks left them. Undamped, no pressure: no xprev, no fd. */
+static void block_drift_deferred(sf_sim_t *s, int b)
+{
+    sf__block *B = s->blk + b;
+    const double dt = s->dt, h = 0.5 * dt, xl = s->x_limit;
+    int bad = (int)B->pre_bad;
+    for (uint32_t i = B->lo; i < B->hi; i++) {
+        if (!s->defer[i]) continue;
+        const double *fi = s->f + 4 * i;
+        bad |= sf__sim_drift_node(s->x + 3 * i, s->v + 3 * i, s->xp + 4 * i, fi[0], fi[1], fi[2],
+                                  h * s->inv_m[i], dt, xl);
+        if (s->defer[i] == 1) s->defer[i] = 0;
+    }
+    B->diverged = (uint32_t)bad;
+    B->pre_bad = 0;
 }
 
 static int any_diverged(const sf_sim_t *s)
@@ -465,7 +510,7 @@ static int diverged_error(sf_sim_t *s)
                              "separated fragments grows with their area (try INTACT)"
                            : "";
     for (uint32_t i = 0; i < 3 * s->n; i++) {
-        const int bad_x = !(fabs(s->x[i]) <= s->x_limit), bad_v = !(fabs(s->v[i]) <= DBL_MAX);
+        const int bad_x = !(fabs(s->x[i]) <= s->x_limit), bad_v = !sf__finite(s->v[i]);
         if (!bad_x && !bad_v) continue;
         return sf__fail(s->errmsg, SF_EUNSTABLE,
                         "sf_sim: diverged at t=%g (step %llu): node %u %s[%u]=%g, need "
@@ -484,16 +529,27 @@ static void block_kick(sf_sim_t *s, int b)
     if (s->fd) { damped_kick(s, B); return; }
     for (uint32_t i = B->lo; i < B->hi; i++) {
         const double a = h * s->inv_m[i];
-        for (int d = 0; d < 3; d++) s->v[3 * i + d] += a * s->f[3 * i + d];
+        for (int d = 0; d < 3; d++) s->v[3 * i + d] += a * s->f[4 * i + d];
     }
 }
 
 /* One velocity Verlet step. The second half kick is fused into the force loop when no
- * serial force (hinge, pressure) follows and no dashpot reads velocities. */
-static int one_step(sf_sim_t *s)
+ * serial force (hinge, pressure) follows and no dashpot reads velocities.
+ *
+ * With the kick fused and another step certain to follow (predrift), the force loop
+ * also does the next step's first half kick and drift of each node as soon as its force
+ * is complete, which saves a pass over the node data. In row order the force on node i
+ * is complete, and x_i no longer needed, once row i is done: its springs (i', i) with
+ * i' < i come from earlier rows and its springs (i, j) from row i. Two kinds of nodes
+ * must wait for the next step's drift (flags in s->defer): nodes with a spring to
+ * another thread's block (that thread reads x_i at any time of this loop) and the
+ * endpoints of break candidates (a break changes their force and reads x_i after the
+ * loop). The results are bitwise those of the separate drift. */
+static int one_step(sf_sim_t *s, int predrift)
 {
     const int fused = s->fused_ok && !(s->opt.gamma > 0) && !(s->kwall > 0);
     const double hkick = fused ? 0.5 * s->dt : 0.0;
+    const int pre = fused && predrift, drifted = s->predrifted;
     const int T = s->nthreads;
     /* the drift does not read the clock: advance it first, outside the threads */
     s->steps++;
@@ -504,11 +560,12 @@ static int one_step(sf_sim_t *s)
 #pragma omp parallel num_threads(T) if (T > 1)
     {
         int b = omp_get_thread_num();
-        block_drift(s, b);
+        if (drifted) block_drift_deferred(s, b);
+        else block_drift(s, b);
 #pragma omp barrier
         /* every thread reads the same flags after the barrier: all skip, or none */
         if (!any_diverged(s)) {
-            block_forces(s, b, hkick);
+            block_forces(s, b, hkick, pre);
             if (!fused) {
 #pragma omp barrier
 #pragma omp single
@@ -518,10 +575,36 @@ static int one_step(sf_sim_t *s)
         }
     }
     /* a diverged state gets no forces, breaks or energy bookings: they would be inf/NaN */
+    s->predrifted = 0;
     if (any_diverged(s)) return diverged_error(s);
     if (fused) serial_forces(s, 1);
     sf__sim_unload_fresh(s);
+    s->predrifted = pre;
     return SF_OK;
+}
+
+/* Whether the step after the one about to run (step k of this call) is certain to run
+ * with nothing observing the state in between (no end of the call, no output, no
+ * progress report): only then may the force loop drift ahead (one_step). A stop
+ * request or a full break log is then acted on one step later. */
+static int next_step_certain(const sf_sim_t *s, uint64_t k, uint64_t n, int run)
+{
+    const uint64_t next = s->steps + 1;
+    const double t_next = (double)next * s->dt;
+    if (run) {
+        if (!(t_next < s->opt.t_max)) return 0;
+        /* t_last_break only moves forward, to t_next, which keeps the run going */
+        if (s->opt.stop_rule == SF_STOP_QUIET && t_next >= s->opt.t_min &&
+            t_next - s->t_last_break >= s->opt.quiet_time)
+            return 0;
+    } else if (k + 1 >= n) {
+        return 0;
+    }
+    if (s->out_dir && ((s->vtp_every && next % s->vtp_every == 0) ||
+                       (s->csv_every && next % s->csv_every == 0)))
+        return 0;
+    if (s->progress && next % s->progress_every == 0) return 0;
+    return 1;
 }
 
 static int report(sf_sim_t *s, uint64_t total, double t_end)
@@ -555,6 +638,7 @@ static int advance(sf_sim_t *s, uint64_t n, int run)
                         (unsigned long long)s->steps, s->t);
     const uint64_t total = run ? 0 : s->steps + n;
     int rc = SF_OK;
+    sf__sim_sync_xp(s);
     if (!s->forces_valid) {
         sf__sim_compute_forces(s, 0);
         sf__sim_unload_fresh(s);
@@ -567,13 +651,13 @@ static int advance(sf_sim_t *s, uint64_t n, int run)
                 s->t - s->t_last_break >= s->opt.quiet_time)
                 break;
         }
-        if (atomic_load(&s->stop)) {
+        if (!s->predrifted && atomic_load(&s->stop)) {
             rc = sf__fail(s->errmsg, SF_ECANCELED, "sf_sim: stop requested at step %llu",
                           (unsigned long long)s->steps);
             break;
         }
-        if ((rc = one_step(s)) != SF_OK) break;
-        if (s->oom) {
+        if ((rc = one_step(s, next_step_certain(s, k, n, run))) != SF_OK) break;
+        if (s->oom && !s->predrifted) {
             s->oom = 0;
             rc = sf__fail(s->errmsg, SF_ENOMEM, "sf_sim: break log could not grow at step %llu",
                           (unsigned long long)s->steps);

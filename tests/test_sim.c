@@ -3,6 +3,7 @@
  * threshold, determinism (threads, checkpoint) and error handling. */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 
@@ -653,6 +654,86 @@ START_TEST(bad_files)
 }
 END_TEST
 
+/* Reference velocity Verlet for an undamped network: the library's results must be
+ * bitwise those of this plain loop whatever kernel the CPU selects (AVX2 or scalar) and
+ * whatever the thread count: each spring's g = k (r - l0)/r with
+ * r = sqrt((dx dx + dy dy) + dz dz), added to each node's force in spring order (pairs
+ * sorted by (lower, upper) node), from 0.0. */
+static int cmp_u64(const void *a, const void *b)
+{
+    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
+    return x < y ? -1 : x > y;
+}
+
+static void reference_forces(size_t n, size_t ne, const uint64_t *pairs, const double *k,
+                             const double *l0, const double *x, double *f)
+{
+    for (size_t i = 0; i < 3 * n; i++) f[i] = 0.0;
+    for (size_t q = 0; q < ne; q++) {
+        size_t i = (size_t)(pairs[2 * q] >> 32), j = (uint32_t)pairs[2 * q], e = pairs[2 * q + 1];
+        double dx = x[3 * j] - x[3 * i], dy = x[3 * j + 1] - x[3 * i + 1], dz = x[3 * j + 2] - x[3 * i + 2];
+        double r = sqrt(dx * dx + dy * dy + dz * dz);
+        double g = k[e] * (r - l0[e]) / r;
+        f[3 * i] += g * dx; f[3 * i + 1] += g * dy; f[3 * i + 2] += g * dz;
+        f[3 * j] -= g * dx; f[3 * j + 1] -= g * dy; f[3 * j + 2] -= g * dz;
+    }
+}
+
+START_TEST(kernel_matches_plain_loop)
+{
+    sf_mesh_t *m = mesh_n(600, 5);
+    size_t n, ne;
+    const double *x0 = sf_mesh_vertices(m, &n);
+    const uint32_t *sp = sf_mesh_springs(m, &ne);
+    const double *l0 = sf_mesh_spring_lengths(m, NULL), *area = sf_mesh_node_areas(m, NULL);
+    double *k = malloc(sizeof *k * ne), *l0s = malloc(sizeof *l0s * ne);
+    uint64_t *pairs = malloc(sizeof *pairs * 2 * ne);
+    for (size_t e = 0; e < ne; e++) {
+        k[e] = 0.05 / l0[e];
+        l0s[e] = 0.99 * l0[e]; /* pre-stressed: every spring carries a force at t = 0 */
+        uint32_t a = sp[2 * e], b = sp[2 * e + 1];
+        pairs[2 * e] = ((uint64_t)(a < b ? a : b) << 32) | (a < b ? b : a);
+        pairs[2 * e + 1] = e;
+    }
+    qsort(pairs, ne, 2 * sizeof *pairs, cmp_u64);
+    sf_sim_network net = {.struct_size = sizeof net, .n_nodes = (uint32_t)n,
+                          .n_springs = (uint32_t)ne, .positions = x0, .masses = area,
+                          .springs = sp, .rest_lengths = l0s, .stiffness = k};
+    sf_sim_options o = opts();
+    o.zeta = 0;
+    o.v0 = 0.05;
+    o.eps_c = 1; /* nothing breaks */
+    o.threads = 1 + (uint32_t)_i;
+    sf_sim_t *s = NULL;
+    SF_ASSERT_OK(sf_sim_create_network(&s, &net, &o));
+    double *x = malloc(sizeof *x * 3 * n), *v = malloc(sizeof *v * 3 * n), *f = malloc(sizeof *f * 3 * n);
+    memcpy(x, sf_sim_positions(s, NULL), sizeof *x * 3 * n);
+    memcpy(v, sf_sim_velocities(s, NULL), sizeof *v * 3 * n);
+    const double dt = sf_sim_dt(s), h = 0.5 * dt;
+    const int steps = 30;
+    reference_forces(n, ne, pairs, k, l0s, x, f);
+    for (int t = 0; t < steps; t++) {
+        for (size_t i = 0; i < n; i++)
+            for (int d = 0; d < 3; d++) {
+                v[3 * i + d] += h * (1.0 / area[i]) * f[3 * i + d];
+                x[3 * i + d] += dt * v[3 * i + d];
+            }
+        reference_forces(n, ne, pairs, k, l0s, x, f);
+        for (size_t i = 0; i < n; i++)
+            for (int d = 0; d < 3; d++) v[3 * i + d] += h * (1.0 / area[i]) * f[3 * i + d];
+    }
+    SF_ASSERT_OK(sf_sim_step(s, (uint64_t)steps));
+    ck_assert_uint_eq(sf_sim_n_broken(s), 0);
+    ck_assert_msg(memcmp(x, sf_sim_positions(s, NULL), sizeof *x * 3 * n) == 0, "positions differ");
+    ck_assert_msg(memcmp(v, sf_sim_velocities(s, NULL), sizeof *v * 3 * n) == 0, "velocities differ");
+    /* and the motion is not trivial */
+    ck_assert(fabs(x[0] - x0[0]) > 1e-4 * fabs(dt));
+    free(x); free(v); free(f); free(k); free(l0s); free(pairs);
+    sf_sim_free(s);
+    sf_mesh_free(m);
+}
+END_TEST
+
 /* Pressure on all triangles after break-up: the triangles that span separated fragments
  * grow, and the pressure force with them (d^2 x/dt^2 ~ x^2: a finite-time blow-up). The
  * run must stop with SF_EUNSTABLE, not return SF_OK over NaN positions, and the handle
@@ -733,6 +814,7 @@ Suite *sf_sim_suite(void)
     tcase_add_test(c, wall_bounce);
     tcase_add_loop_test(c, threads_bitwise_identical, 0, 2);
     tcase_add_loop_test(c, checkpoint_resume_identical, 0, 2);
+    tcase_add_loop_test(c, kernel_matches_plain_loop, 0, 2);
     tcase_add_test(c, cancel_and_resume);
     tcase_add_test(c, run_stops_after_quiet_time);
     tcase_add_test(c, output_files);
