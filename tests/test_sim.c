@@ -365,6 +365,33 @@ START_TEST(threads_bitwise_identical)
 }
 END_TEST
 
+/* Undamped with breaking: one call of K steps (the force loop drifts ahead for the next
+ * step, except around break candidates and block boundaries) against K calls of one
+ * step (never drifts ahead): bitwise the same, with 1 and 2 threads and both break
+ * rules. */
+START_TEST(one_call_equals_single_steps)
+{
+    sf_mesh_t *m = mesh_n(1500, 23);
+    sf_sim_options o = opts();
+    o.zeta = 0;
+    o.v0 = 0.05;
+    o.threshold_rule = SF_THRESHOLD_UNIFORM;
+    o.threads = 1 + (uint32_t)(_i & 1);
+    o.break_rule = _i < 2 ? SF_BREAK_ALL : SF_BREAK_MOST_STRAINED;
+    sf_sim_t *a = NULL, *b = NULL;
+    SF_ASSERT_OK(sf_sim_create(&a, m, &o));
+    SF_ASSERT_OK(sf_sim_create(&b, m, &o));
+    const uint64_t K = sf_test_under_valgrind() ? 120 : 400;
+    SF_ASSERT_OK(sf_sim_step(a, K));
+    for (uint64_t k = 0; k < K; k++) SF_ASSERT_OK(sf_sim_step(b, 1));
+    ck_assert_uint_gt(sf_sim_n_broken(a), 10);
+    run_and_compare(a, b);
+    sf_sim_free(a);
+    sf_sim_free(b);
+    sf_mesh_free(m);
+}
+END_TEST
+
 START_TEST(checkpoint_resume_identical)
 {
     sf_mesh_t *m = mesh_n(1500, 19);
@@ -815,6 +842,7 @@ Suite *sf_sim_suite(void)
     tcase_add_loop_test(c, threads_bitwise_identical, 0, 2);
     tcase_add_loop_test(c, checkpoint_resume_identical, 0, 2);
     tcase_add_loop_test(c, kernel_matches_plain_loop, 0, 2);
+    tcase_add_loop_test(c, one_call_equals_single_steps, 0, 4);
     tcase_add_test(c, cancel_and_resume);
     tcase_add_test(c, run_stops_after_quiet_time);
     tcase_add_test(c, output_files);
