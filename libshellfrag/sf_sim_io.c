@@ -10,13 +10,6 @@
 #define CKPT_VERSION 1u
 #define CKPT_HEADER 32 /* magic 8, version 4, reserved 4, payload size 8, checksum 8 */
 
-static uint64_t fnv1a(const uint8_t *p, size_t n)
-{
-    uint64_t h = 0xcbf29ce484222325ULL;
-    for (size_t i = 0; i < n; i++) { h ^= p[i]; h *= 0x100000001b3ULL; }
-    return h;
-}
-
 /* ---- growable write buffer ----------------------------------------------------- */
 typedef struct wbuf { uint8_t *p; size_t n, cap; int bad; } wbuf;
 static void put(wbuf *b, const void *src, size_t n)
@@ -59,30 +52,20 @@ static int get_arr(rbuf *r, void *dst, size_t count, size_t size)
     return 0;
 }
 
-/* Write bytes to path atomically (temporary file in the same directory, then rename). */
+/* Write two byte ranges to path atomically (sf_file.c); messages also go to err. */
+typedef struct two_ranges { const void *a, *b; size_t na, nb; } two_ranges;
+static int two_ranges_body(FILE *fp, const void *ctx)
+{
+    const two_ranges *t = ctx;
+    fwrite(t->a, 1, t->na, fp);
+    if (t->nb) fwrite(t->b, 1, t->nb, fp);
+    return SF_OK; /* a failed write shows in ferror(fp) */
+}
 static int write_atomic(char *err, const char *path, const void *a, size_t na, const void *b,
                         size_t nb)
 {
-    size_t len = strlen(path);
-    char *tmp = malloc(len + 16);
-    if (!tmp) return sf__fail(err, SF_ENOMEM, "out of memory writing '%s'", path);
-    snprintf(tmp, len + 16, "%s.tmp%06u", path, (unsigned)(fnv1a((const uint8_t *)path, len) % 1000000u));
-    FILE *fp = fopen(tmp, "wb");
-    if (!fp) {
-        int e = errno;
-        free(tmp);
-        return sf__fail(err, SF_EIO, "cannot create '%s': %s", path, strerror(e));
-    }
-    int ok = fwrite(a, 1, na, fp) == na && (!nb || fwrite(b, 1, nb, fp) == nb);
-    ok = (fclose(fp) == 0) && ok;
-    if (!ok || rename(tmp, path) != 0) {
-        int e = errno;
-        remove(tmp);
-        free(tmp);
-        return sf__fail(err, SF_EIO, "cannot write '%s': %s", path, strerror(e));
-    }
-    free(tmp);
-    return SF_OK;
+    two_ranges t = {a, b, na, nb};
+    return sf__atomic_write(path, two_ranges_body, &t, err, NULL);
 }
 
 int sf_sim_save(const sf_sim_t *s, const char *path)
@@ -126,7 +109,7 @@ int sf_sim_save(const sf_sim_t *s, const char *path)
     uint8_t hdr[CKPT_HEADER];
     memcpy(hdr, CKPT_MAGIC, 8);
     uint32_t ver = CKPT_VERSION, res = 0;
-    uint64_t len = b.n, sum = fnv1a(b.p, b.n);
+    uint64_t len = b.n, sum = sf__fnv1a64(SF__FNV1A64_OFFSET, b.p, b.n);
     memcpy(hdr + 8, &ver, 4);
     memcpy(hdr + 12, &res, 4);
     memcpy(hdr + 16, &len, 8);
@@ -156,7 +139,7 @@ int sf_sim_load_buffer(sf_sim_t **out, const void *data, size_t size)
     if (len != size - CKPT_HEADER)
         return sf__fail(NULL, SF_EFORMAT, "checkpoint: payload %llu bytes, file holds %zu (truncated?)",
                         (unsigned long long)len, size - CKPT_HEADER);
-    if (fnv1a(p + CKPT_HEADER, len) != sum)
+    if (sf__fnv1a64(SF__FNV1A64_OFFSET, p + CKPT_HEADER, len) != sum)
         return sf__fail(NULL, SF_EFORMAT, "checkpoint: checksum mismatch (corrupted)");
     rbuf r = {p + CKPT_HEADER, (size_t)len, 0};
     int rc = SF_OK;
