@@ -23,6 +23,15 @@ static double now(void)
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
+/* CPU time of the process: on a shared machine the wall clock also counts the time
+ * other jobs hold the core; with one thread this is the time we ran. */
+static double cpu_now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
 typedef struct plain {
     size_t n, ne;
     uint32_t *i, *j;    /* springs sorted by (i, j), i < j */
@@ -137,22 +146,26 @@ int main(int argc, char **argv)
     }
     for (size_t i = 0; i < n; i++) p.inv_m[i] = 1.0 / mass[i];
     double *t_ours = malloc(sizeof(double) * (size_t)R), *t_plain = malloc(sizeof(double) * (size_t)R);
+    double *c_ours = malloc(sizeof(double) * (size_t)R), *c_plain = malloc(sizeof(double) * (size_t)R);
     int same = 1;
     for (int r = 0; r < R; r++) {
         sf_sim_t *c = NULL;
         if ((rc = sf_sim_create(&c, m, &o))) return 1;
-        double t0 = now();
+        double t0 = now(), c0 = cpu_now();
         if ((rc = sf_sim_step(c, K))) {
             fprintf(stderr, "sim_speed: %s: %s\n", sf_strerror(rc), sf_sim_errmsg(c));
             return 1;
         }
         t_ours[r] = now() - t0;
+        c_ours[r] = cpu_now() - c0;
         memcpy(p.x, x0, sizeof *p.x * 3 * n);
         memcpy(p.v, v0s, sizeof *p.v * 3 * n);
         plain_forces(&p);
         t0 = now();
+        c0 = cpu_now();
         plain_steps(&p, K);
         t_plain[r] = now() - t0;
+        c_plain[r] = cpu_now() - c0;
         same = same && memcmp(p.x, sf_sim_positions(c, NULL), sizeof *p.x * 3 * n) == 0;
         if (r == R - 1)
             printf("{\"nodes\":%zu,\"springs\":%zu,\"steps\":%llu,\"threads\":%u,\"v0\":%g,"
@@ -168,13 +181,17 @@ int main(int argc, char **argv)
     }
     qsort(t_ours, (size_t)R, sizeof(double), cmp_d);
     qsort(t_plain, (size_t)R, sizeof(double), cmp_d);
+    qsort(c_ours, (size_t)R, sizeof(double), cmp_d);
+    qsort(c_plain, (size_t)R, sizeof(double), cmp_d);
     printf("\"ours_ns_median\":%.3f,\"ours_ns_best\":%.3f,\"plain_ns_median\":%.3f,"
-           "\"plain_ns_best\":%.3f,\"plain_over_ours\":%.2f,\"bitwise_equal\":%s}\n",
+           "\"plain_ns_best\":%.3f,\"plain_over_ours\":%.2f,\"ours_cpu_ns_median\":%.3f,"
+           "\"plain_cpu_ns_median\":%.3f,\"bitwise_equal\":%s}\n",
            scale * t_ours[R / 2], scale * best_o, scale * t_plain[R / 2], scale * best_p,
-           t_plain[R / 2] / t_ours[R / 2], same ? "true" : "false");
+           t_plain[R / 2] / t_ours[R / 2], scale * c_ours[R / 2], scale * c_plain[R / 2],
+           same ? "true" : "false");
     sf_sim_free(s);
     sf_mesh_free(m);
-    free(v0s); free(key); free(t_ours); free(t_plain);
+    free(v0s); free(key); free(t_ours); free(t_plain); free(c_ours); free(c_plain);
     free(p.i); free(p.j); free(p.k); free(p.l0); free(p.x); free(p.v); free(p.f); free(p.inv_m);
     return 0;
 }

@@ -182,17 +182,16 @@ static int make_blocks(sf_sim_t *s)
     return SF_OK;
 }
 
-/* The arrays the step streams through (x, v, f, xp, inv_m) in one allocation, each
+/* The arrays the step streams through (x, v, f, inv_m) in one allocation, each
  * starting at a different offset within a 4 KiB page. Separately allocated large
  * arrays all start at the same page offset, so x[i], v[i] and f[i] share their low 12
- * address bits and the CPU's store-to-load check (which compares those bits first)
- * stalls loads behind unrelated stores ("4K aliasing"); measured 1.2-1.7x on the step.
- * f and xp are 32-byte aligned for the SIMD kernel. */
+ * address bits and loads can wait behind unrelated stores ("4K aliasing"). f is
+ * 32-byte aligned for the SIMD kernel, x has a padding double for its 4-lane loads. */
 static int node_arena(sf_sim_t *s)
 {
-    const size_t n = s->n, len[5] = {3 * n, 3 * n, 4 * n, 4 * n, n};
-    size_t off[5], total = 0;
-    for (int a = 0; a < 5; a++) {
+    const size_t n = s->n, len[4] = {3 * n + 1, 3 * n, 4 * n, n};
+    size_t off[4], total = 0;
+    for (int a = 0; a < 4; a++) {
         total = (total + 4095) / 4096 * 4096 + (size_t)a * 832; /* 832 = 13 * 64 */
         off[a] = total;
         total += sizeof(double) * len[a];
@@ -204,8 +203,7 @@ static int node_arena(sf_sim_t *s)
     s->x = (double *)(base + off[0]);
     s->v = (double *)(base + off[1]);
     s->f = (double *)(base + off[2]);
-    s->xp = (double *)(base + off[3]);
-    s->inv_m = (double *)(base + off[4]);
+    s->inv_m = (double *)(base + off[3]);
     return SF_OK;
 }
 

@@ -41,11 +41,11 @@ struct sf_sim {
     uint32_t n, ne, nt, nh;
 
     /* nodes. f is [n][4] (lane 3 is padding) so that the SIMD kernel adds a spring's
-     * force to a node with one vector operation; xp is the same kind of padded copy of
-     * x (the public [n][3] array), kept equal to x by the drift and sf__sim_sync_xp(). */
+     * force to a node with one vector operation; x has one padding double after
+     * [n][3] for the kernel's 4-lane loads. f is zeroed where it is used up (in the
+     * drift), so the force loop does not need a pass of its own to clear it. */
     double *x, *v, *f, *m, *inv_m, *x0, *dloss, *xprev;
-    double *xp;
-    void *node_arena;  /* the allocation holding x, v, f, xp, inv_m (node_arena()) */
+    void *node_arena;  /* the allocation holding x, v, f, inv_m (node_arena()) */
     /* [n] nodes the force loop must not drift (see one_step): 2 = has a spring to
      * another thread's block, 1 = endpoint of this step's break candidate */
     uint8_t *defer;
@@ -123,7 +123,6 @@ typedef struct sf__net {
 int sf__sim_options_load(sf_sim_options *out, const sf_sim_options *user, char *err);
 int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt);
 void sf__sim_compute_forces(sf_sim_t *s, int advanced);
-void sf__sim_sync_xp(sf_sim_t *s);
 /* Rows [B->lo, B->hi) of the undamped spring kernel with AVX2 (sf_sim_kernel_avx2.c):
  * bitwise the same as the scalar loop of sf_sim_step.c; returns the break candidates
  * written to cand. Only call when sf__sim_have_avx2(). */
@@ -137,14 +136,13 @@ int sf__sim_log_push(sf_sim_t *s, uint32_t spring_ext, double strain);
 double sf__hinge_angle(const double *xa, const double *xb, const double *xc, const double *xd,
                        double *ga, double *gb, double *gc, double *gd);
 
-/* The first half kick (a = dt/2m) and drift of one node: v += a f, x += dt v, and the
- * padded copy xp. The force comes in registers: the force loop has it there, and a
- * reload right after its vector store would wait for store forwarding. Returns nonzero if the node diverged: a position NaN or beyond xl
+/* The first half kick (a = dt/2m) and drift of one node: v += a f, x += dt v. The
+ * force comes in registers: the force loop has it there, and a reload right after its
+ * vector store would wait for store forwarding. Returns nonzero if the node diverged: a position NaN or beyond xl
  * (a non-finite velocity makes the position non-finite in this very drift). Used by
  * the separate drift and inside the force loop (one_step), so both give the same bits. */
-static inline int sf__sim_drift_node(double *restrict x, double *restrict v,
-                                     double *restrict xp, double fx, double fy, double fz,
-                                     double a, double dt, double xl)
+static inline int sf__sim_drift_node(double *restrict x, double *restrict v, double fx,
+                                     double fy, double fz, double a, double dt, double xl)
 {
     v[0] += a * fx;
     v[1] += a * fy;
@@ -152,9 +150,6 @@ static inline int sf__sim_drift_node(double *restrict x, double *restrict v,
     x[0] += dt * v[0];
     x[1] += dt * v[1];
     x[2] += dt * v[2];
-    xp[0] = x[0];
-    xp[1] = x[1];
-    xp[2] = x[2];
     return !((fabs(x[0]) <= xl) & (fabs(x[1]) <= xl) & (fabs(x[2]) <= xl));
 }
 

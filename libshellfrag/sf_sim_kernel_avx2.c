@@ -1,11 +1,12 @@
 /*
  * The undamped spring loop with AVX2 (x86-64, chosen at run time), four springs of one
- * row at a time on the padded [n][4] positions and forces.
+ * row at a time, on the positions and the padded [n][4] forces.
  *
  * Bitwise the same as the scalar loop in sf_sim_step.c (block_springs), which is what
  * keeps results independent of the CPU: every lane does the scalar operations in the
  * scalar order, and vsqrtpd/vdivpd are correctly rounded like sqrtsd/divsd.
- * - d = x_j - x_i is one vector subtraction per spring (lane 3: 0 - 0);
+ * - d = x_j - x_i is one vector subtraction per spring on 4-lane loads of the [n][3]
+ *   positions (lane 3, the next node's x, is zeroed);
  * - r^2 = (dx dx + dy dy) + dz dz: hadd gives dx dx + dy dy and dz dz + 0 (exact: a
  *   square is never -0), a 128-bit permute lines them up, one add;
  * - g = (k (r - l0)) / r for four springs at once (their records are transposed);
@@ -30,11 +31,11 @@ __attribute__((target("avx2"))) uint32_t sf__sim_rows_avx2(sf_sim_t *s, sf__bloc
                                                           int predrift)
 {
     uint8_t *restrict defer = s->defer;
-    double *restrict x = s->x, *restrict xpw = s->xp;
+    double *restrict x = s->x; /* [n][3] plus one padding double: 4-lane loads */
     const double *restrict im = s->inv_m;
     const double dt = s->dt, xl = s->x_limit;
+    const __m256d zero = _mm256_setzero_pd();
     int bad = 0;
-    const double *restrict xp = s->xp;
     double *restrict f = s->f;
     double *restrict v = s->v;
     const sf__spring *restrict sp = s->sp;
@@ -42,7 +43,7 @@ __attribute__((target("avx2"))) uint32_t sf__sim_rows_avx2(sf_sim_t *s, sf__bloc
     const uint32_t hi = B->hi;
     uint32_t nc = 0;
     for (uint32_t i = B->lo; i < hi; i++) {
-        const __m256d xi = _mm256_load_pd(xp + 4 * (size_t)i);
+        const __m256d xi = _mm256_loadu_pd(x + 3 * (size_t)i);
         __m256d fi = _mm256_load_pd(f + 4 * (size_t)i);
         const uint32_t qe = row[i + 1];
         for (uint32_t q = row[i]; q < qe; q += 4) {
@@ -50,10 +51,11 @@ __attribute__((target("avx2"))) uint32_t sf__sim_rows_avx2(sf_sim_t *s, sf__bloc
             const uint32_t m = qe - q < 4 ? qe - q : 4;
             const uint32_t q1 = m > 1 ? q + 1 : q, q2 = m > 2 ? q + 2 : q, q3 = m > 3 ? q + 3 : q;
             const uint32_t j0 = sp[q].j, j1 = sp[q1].j, j2 = sp[q2].j, j3 = sp[q3].j;
-            const __m256d d0 = _mm256_sub_pd(_mm256_load_pd(xp + 4 * (size_t)j0), xi);
-            const __m256d d1 = _mm256_sub_pd(_mm256_load_pd(xp + 4 * (size_t)j1), xi);
-            const __m256d d2 = _mm256_sub_pd(_mm256_load_pd(xp + 4 * (size_t)j2), xi);
-            const __m256d d3 = _mm256_sub_pd(_mm256_load_pd(xp + 4 * (size_t)j3), xi);
+            /* lane 3 holds the next node's x: zero it */
+            const __m256d d0 = _mm256_blend_pd(_mm256_sub_pd(_mm256_loadu_pd(x + 3 * (size_t)j0), xi), zero, 8);
+            const __m256d d1 = _mm256_blend_pd(_mm256_sub_pd(_mm256_loadu_pd(x + 3 * (size_t)j1), xi), zero, 8);
+            const __m256d d2 = _mm256_blend_pd(_mm256_sub_pd(_mm256_loadu_pd(x + 3 * (size_t)j2), xi), zero, 8);
+            const __m256d d3 = _mm256_blend_pd(_mm256_sub_pd(_mm256_loadu_pd(x + 3 * (size_t)j3), xi), zero, 8);
             const __m256d t01 = _mm256_hadd_pd(_mm256_mul_pd(d0, d0), _mm256_mul_pd(d1, d1));
             const __m256d t23 = _mm256_hadd_pd(_mm256_mul_pd(d2, d2), _mm256_mul_pd(d3, d3));
             const __m256d r2 = _mm256_add_pd(_mm256_permute2f128_pd(t01, t23, 0x20),
@@ -94,7 +96,6 @@ __attribute__((target("avx2"))) uint32_t sf__sim_rows_avx2(sf_sim_t *s, sf__bloc
                 if (j3 < hi) _mm256_store_pd(f + 4 * (size_t)j3, _mm256_sub_pd(_mm256_load_pd(f + 4 * (size_t)j3), p));
             }
         }
-        _mm256_store_pd(f + 4 * (size_t)i, fi);
         if (hkick != 0.0) { /* the fused half kick, scalar like the reference loop */
             const __m128d flo = _mm256_castpd256_pd128(fi);
             const double fx = _mm_cvtsd_f64(flo), fy = _mm_cvtsd_f64(_mm_unpackhi_pd(flo, flo));
@@ -104,10 +105,12 @@ __attribute__((target("avx2"))) uint32_t sf__sim_rows_avx2(sf_sim_t *s, sf__bloc
             vi[0] += a * fx;
             vi[1] += a * fy;
             vi[2] += a * fz;
-            if (predrift && !defer[i])
-                bad |= sf__sim_drift_node(x + 3 * (size_t)i, vi, xpw + 4 * (size_t)i, fx, fy, fz,
-                                          a, dt, xl);
+            if (predrift && !defer[i]) {
+                bad |= sf__sim_drift_node(x + 3 * (size_t)i, vi, fx, fy, fz, a, dt, xl);
+                fi = zero; /* used up: the next step's forces start from it */
+            }
         }
+        _mm256_store_pd(f + 4 * (size_t)i, fi);
     }
     B->pre_bad = (uint32_t)bad;
     return nc;

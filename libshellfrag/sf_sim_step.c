@@ -74,10 +74,9 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
                                      const double hkick, const int predrift)
 {
     uint8_t *restrict defer = s->defer;
-    double *restrict xw = s->x, *restrict xpw = s->xp;
     const double dt = s->dt, xl = s->x_limit;
     int bad = 0;
-    const double *restrict x = s->x;
+    double *restrict x = s->x;
     double *restrict f = s->f;
     double *restrict v = s->v;
     double *restrict fd = s->fd;
@@ -87,7 +86,8 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
     const uint32_t lo = B->lo, hi = B->hi;
     uint32_t *restrict cand = s->cand + row[lo];
     uint32_t nc = 0;
-    for (uint32_t i = lo; i < hi; i++) f[4 * i] = f[4 * i + 1] = f[4 * i + 2] = f[4 * i + 3] = 0.0;
+    /* f of the block is zero here: the drift used it up (sf__sim_compute_forces clears
+     * it when there was no drift) */
     if (fd)
         for (uint32_t i = lo; i < hi; i++) fd[3 * i] = fd[3 * i + 1] = fd[3 * i + 2] = 0.0;
     /* springs from lower blocks, in spring order: only the reaction on our node j */
@@ -161,8 +161,10 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
             v[3 * i] += a * fx;
             v[3 * i + 1] += a * fy;
             v[3 * i + 2] += a * fz;
-            if (predrift && !defer[i])
-                bad |= sf__sim_drift_node(xw + 3 * i, v + 3 * i, xpw + 4 * i, fx, fy, fz, a, dt, xl);
+            if (predrift && !defer[i]) {
+                bad |= sf__sim_drift_node(x + 3 * i, v + 3 * i, fx, fy, fz, a, dt, xl);
+                f[4 * i] = f[4 * i + 1] = f[4 * i + 2] = 0.0; /* used up */
+            }
         }
     }
     B->pre_bad = (uint32_t)bad;
@@ -414,19 +416,9 @@ static void block_forces(sf_sim_t *s, int b, double hkick, int predrift)
     if (s->opt.gamma > 0 || s->kwall > 0) block_node_forces(s, B);
 }
 
-/* The SIMD kernel reads the padded copy xp: refresh it wherever x may have changed
- * outside the drift (construction, setters, checkpoint load). */
-void sf__sim_sync_xp(sf_sim_t *s)
-{
-    for (uint32_t i = 0; i < s->n; i++) {
-        for (int d = 0; d < 3; d++) s->xp[4 * i + d] = s->x[3 * i + d];
-        s->xp[4 * i + 3] = 0.0;
-    }
-}
-
 void sf__sim_compute_forces(sf_sim_t *s, int advanced)
 {
-    sf__sim_sync_xp(s);
+    memset(s->f, 0, sizeof *s->f * 4 * (size_t)s->n); /* no drift used it up */
 #pragma omp parallel num_threads(s->nthreads) if (s->nthreads > 1)
     block_forces(s, omp_get_thread_num(), 0.0, 0);
     serial_forces(s, advanced);
@@ -454,8 +446,8 @@ static void block_drift(sf_sim_t *s, int b)
 {
     sf__block *B = s->blk + b;
     const double dt = s->dt, h = 0.5 * dt, xl = s->x_limit;
-    double *restrict x = s->x, *restrict v = s->v, *restrict xp = s->xp;
-    const double *restrict f = s->f, *restrict im = s->inv_m;
+    double *restrict x = s->x, *restrict v = s->v, *restrict f = s->f;
+    const double *restrict im = s->inv_m;
     int bad = 0;
     if (s->xprev) memcpy(s->xprev + 3 * B->lo, x + 3 * B->lo, sizeof *x * 3 * (B->hi - B->lo));
     if (s->fd) {
@@ -464,13 +456,15 @@ static void block_drift(sf_sim_t *s, int b)
         for (uint32_t i = B->lo; i < B->hi; i++)
             for (int d = 0; d < 3; d++) {
                 x[3 * i + d] += dt * v[3 * i + d];
-                xp[4 * i + d] = x[3 * i + d];
+                f[4 * i + d] = 0.0;
                 bad |= !(fabs(x[3 * i + d]) <= xl);
             }
     } else {
-        for (uint32_t i = B->lo; i < B->hi; i++)
-            bad |= sf__sim_drift_node(x + 3 * i, v + 3 * i, xp + 4 * i, f[4 * i], f[4 * i + 1],
-                                      f[4 * i + 2], h * im[i], dt, xl);
+        for (uint32_t i = B->lo; i < B->hi; i++) {
+            bad |= sf__sim_drift_node(x + 3 * i, v + 3 * i, f[4 * i], f[4 * i + 1], f[4 * i + 2],
+                                      h * im[i], dt, xl);
+            f[4 * i] = f[4 * i + 1] = f[4 * i + 2] = 0.0;
+        }
     }
     B->diverged = (uint32_t)bad;
 }
@@ -485,9 +479,10 @@ static void block_drift_deferred(sf_sim_t *s, int b)
     int bad = (int)B->pre_bad;
     for (uint32_t i = B->lo; i < B->hi; i++) {
         if (!s->defer[i]) continue;
-        const double *fi = s->f + 4 * i;
-        bad |= sf__sim_drift_node(s->x + 3 * i, s->v + 3 * i, s->xp + 4 * i, fi[0], fi[1], fi[2],
+        double *fi = s->f + 4 * i;
+        bad |= sf__sim_drift_node(s->x + 3 * i, s->v + 3 * i, fi[0], fi[1], fi[2],
                                   h * s->inv_m[i], dt, xl);
+        fi[0] = fi[1] = fi[2] = 0.0;
         if (s->defer[i] == 1) s->defer[i] = 0;
     }
     B->diverged = (uint32_t)bad;
@@ -638,7 +633,6 @@ static int advance(sf_sim_t *s, uint64_t n, int run)
                         (unsigned long long)s->steps, s->t);
     const uint64_t total = run ? 0 : s->steps + n;
     int rc = SF_OK;
-    sf__sim_sync_xp(s);
     if (!s->forces_valid) {
         sf__sim_compute_forces(s, 0);
         sf__sim_unload_fresh(s);
