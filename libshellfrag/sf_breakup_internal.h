@@ -91,11 +91,14 @@ typedef struct sf__bk_scratch {
     uint16_t touched[SF__BK_NCELL + 1]; /* nonzero cells; + 1: a write one slot past the list */
     uint32_t n_touched, pad_;
     uint64_t *wsum; /* [nb_rg], mass units 2^(G-g) per R_g bin of the tree */
-    /* level queues of the streaming walk: sibling pairs (hash state of the left one, i) */
+    /* level queues of the streaming walk: sibling pairs (hash state of the left one,
+     * shape index d + 62), and per shape index its side threshold and the counts of one
+     * batch (see sf_breakup_levels.c) */
     uint64_t q[SF__BK_GMAX][2 * SF__BK_BATCH][2];
     uint32_t qn[SF__BK_GMAX];
+    uint8_t elo[SF__BK_GMAX], ehi[SF__BK_GMAX]; /* range of the shape index per level */
     uint32_t pad2_;
-    uint64_t bcnt[SF__BK_GMAX + 1]; /* counts per i of one batch, see sf_breakup_levels.c */
+    uint64_t shape[2 * SF__BK_ND]; /* [e]: side threshold, [SF__BK_ND + e]: counts */
 } sf__bk_scratch;
 
 /* Add n final fragments to cell c of the tree (branch-free touched list). */
@@ -108,6 +111,8 @@ static inline void sf__bk_count(uint64_t *restrict cnt, uint16_t *restrict touch
     *nt += (old == 0) & (n != 0);
 }
 
+/* Prepare ws for sf__bk_walk_levels with the tables t. */
+void sf__bk_levels_init(sf__bk_scratch *ws, const sf__bk_tables *t);
 /* Walk the tree of key level by level into ws->cnt / ws->touched (streaming mode). */
 void sf__bk_walk_levels(const sf__bk_tables *t, uint64_t key, sf__bk_scratch *ws);
 

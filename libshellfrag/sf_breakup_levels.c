@@ -19,83 +19,92 @@
  * than 2 SF__BK_BATCH pairs. Pairs of level G - 1 have only final children: they are
  * counted, not queued.
  *
- * A queued pair is (z, i), z = key + id phi + phi the state sf__mix64 hashes for its
- * left node (id even), z + phi that of the right one; the children pairs of the two have
- * states 2 z - (key + phi) and that + 2 phi. Final fragments of a batch are counted per
- * i in bcnt (with a bit mask of the i seen) and folded into the cells once per batch.
+ * A queued pair is (z, e): z = key + id phi + phi is the state sf__mix64 hashes for its
+ * left node (id even), z + phi that of the right one, and the children pairs of the two
+ * have states 2 z - (key + phi) and 2 (z + phi) - (key + phi). e = d + 62 indexes the
+ * shape d = 2 i - g (i halvings of a at level g); a child has e - 1 (b halved) or e + 1.
+ * Per e, ws->shape holds the side threshold and the counts of the current batch (pairs
+ * and final fragments), folded into the (g, i) cells once per batch over the range of e
+ * the level can have (all of the parity of g); the e actually seen give the range of the
+ * children's level.
  */
 #include "sf_breakup_internal.h"
 
 #define PHI 0x9e3779b97f4a7c15ULL
-#define LO32 0xffffffffULL
 
-/* Fields of bcnt[i] at level G - 1: final pairs' nodes, final halves that halved b
- * (cell (G, i)) and that halved a (cell (G, i + 1)), divided by 2; 21 bits each, and a
+/* A shape count below level G - 1: pairs << 32 | final fragments. Fields of a shape
+ * count at level G - 1: final pairs' nodes, final halves that halved
+ * b (cell (G, i)) and that halved a (cell (G, i + 1)), divided by 2; 21 bits each, and a
  * batch adds at most 2 SF__BK_BATCH to a field. */
 #define LAST_SHIFT 21
 #define LAST_MASK ((1ULL << LAST_SHIFT) - 1)
 
 typedef uint64_t pair_t[2];
+/* shape counts sit at a fixed offset from the thresholds: one base register for both */
+#define TH(e) sh[e]
+#define CNT(e) sh[SF__BK_ND + (e)]
 
 static inline unsigned cell_of(unsigned g, unsigned i) { return ((g * (g + 1)) >> 1) + i; }
 
-/* n pairs of level g < G - 1: queue the broken nodes' children into dst (*m_out pairs),
- * count the final nodes into bcnt. tb[2 i] is the side threshold of shape d = 2 i - g.
- * Returns the mask of the i counted. */
-static uint64_t batch_queue(const pair_t *restrict src, uint32_t n, uint64_t kp, uint64_t bthr,
-                            const uint64_t *restrict tb, pair_t *restrict dst,
-                            uint64_t *restrict bcnt, uint32_t *m_out)
+void sf__bk_levels_init(sf__bk_scratch *ws, const sf__bk_tables *t)
 {
-    uint64_t seen = 0;
-    uint32_t m = 0;
-    for (uint32_t k = 0; k < n; k++) {
-        const uint64_t z = src[k][0], i = src[k][1];
-        /* sf__mix64 adds phi first: these are the hashes of node id and id + 1 */
-        const uint64_t r0 = sf__mix64(z - PHI), r1 = sf__mix64(z);
-        const uint64_t th = tb[2 * i];
-        const uint32_t b0 = (r0 & LO32) < bthr, b1 = (r1 & LO32) < bthr;
-        const uint64_t zc = 2 * z - kp;
-        dst[m][0] = zc;
-        dst[m][1] = i + ((r0 >> 32) < th);
-        m += b0;
-        dst[m][0] = zc + 2 * PHI;
-        dst[m][1] = i + ((r1 >> 32) < th);
-        m += b1;
-        bcnt[i] += 2 - b0 - b1;
-        seen |= 1ULL << i;
+    for (int e = 0; e < SF__BK_ND; e++) {
+        ws->shape[e] = t->side_thr[e];
+        ws->shape[SF__BK_ND + e] = 0;
     }
-    *m_out = m;
-    return seen;
+}
+
+/* n pairs of level g < G - 1: queue the broken nodes' children into dst (*m_out pairs)
+ * and count the final nodes per shape. A node breaks if its low 32 bits are <= bm1
+ * (break_thr - 1). */
+static __attribute__((noinline)) uint32_t
+batch_queue(const pair_t *restrict src, uint32_t n, uint64_t kp, uint32_t bm1,
+            uint64_t *restrict sh, pair_t *restrict dst)
+{
+    pair_t *const dst0 = dst;
+    for (const pair_t *end = src + n; src != end; src++) {
+        const uint64_t z0 = (*src)[0], e = (*src)[1], z1 = z0 + PHI;
+        /* sf__mix64 adds phi first: these are the hashes of node id and id + 1 */
+        const uint64_t r0 = sf__mix64(z0 - PHI), r1 = sf__mix64(z1 - PHI);
+        const uint64_t th = TH(e);
+        const uint32_t b0 = (uint32_t)r0 <= bm1, b1 = (uint32_t)r1 <= bm1;
+        (*dst)[0] = 2 * z0 - kp;
+        (*dst)[1] = e - 1 + 2 * ((r0 >> 32) < th);
+        dst += b0;
+        (*dst)[0] = 2 * z1 - kp;
+        (*dst)[1] = e - 1 + 2 * ((r1 >> 32) < th);
+        dst += b1;
+        CNT(e) += (1ULL << 32) + 2 - b0 - b1;
+    }
+    return (uint32_t)(dst - dst0);
 }
 
 /* n pairs of level G - 1: every node is final or breaks into two final halves; counted
- * into the packed fields of bcnt. Returns the mask of the i counted. */
-static uint64_t batch_last(const pair_t *restrict src, uint32_t n, uint64_t bthr,
-                           const uint64_t *restrict tb, uint64_t *restrict bcnt)
+ * into the packed fields of the shape counts. */
+static __attribute__((noinline)) void
+batch_last(const pair_t *restrict src, uint32_t n, uint32_t bm1, uint64_t *restrict sh)
 {
-    uint64_t seen = 0;
-    for (uint32_t k = 0; k < n; k++) {
-        const uint64_t z = src[k][0], i = src[k][1];
-        const uint64_t r0 = sf__mix64(z - PHI), r1 = sf__mix64(z);
-        const uint64_t th = tb[2 * i];
-        const uint64_t b0 = (r0 & LO32) < bthr, b1 = (r1 & LO32) < bthr;
+    for (const pair_t *end = src + n; src != end; src++) {
+        const uint64_t z0 = (*src)[0], e = (*src)[1];
+        const uint64_t r0 = sf__mix64(z0 - PHI), r1 = sf__mix64(z0);
+        const uint64_t th = TH(e);
+        const uint64_t b0 = (uint32_t)r0 <= bm1, b1 = (uint32_t)r1 <= bm1;
         const uint64_t a0 = b0 & ((r0 >> 32) < th), a1 = b1 & ((r1 >> 32) < th);
         const uint64_t na = a0 + a1, nb = b0 + b1 - na;
-        bcnt[i] += (2 - b0 - b1) + (nb << LAST_SHIFT) + (na << (2 * LAST_SHIFT));
-        seen |= 1ULL << i;
+        CNT(e) += (2 - b0 - b1) + (nb << LAST_SHIFT) + (na << (2 * LAST_SHIFT));
     }
-    return seen;
 }
 
 void sf__bk_walk_levels(const sf__bk_tables *t, uint64_t key, sf__bk_scratch *ws)
 {
     const unsigned G = t->G;
     const uint64_t bthr = t->break_thr, kp = key + PHI;
-    uint64_t *restrict cnt = ws->cnt, *restrict bcnt = ws->bcnt;
+    uint64_t *restrict cnt = ws->cnt;
     uint16_t *restrict touched = ws->touched;
+    uint64_t *restrict sh = ws->shape;
     uint32_t nt = ws->n_touched;
     const uint64_t r = sf__mix64(key + PHI); /* the root, id 1 */
-    if (G == 0 || (r & LO32) >= bthr) {
+    if (G == 0 || (r & 0xffffffffu) >= bthr) {
         sf__bk_count(cnt, touched, &nt, 0, 1);
         ws->n_touched = nt;
         return;
@@ -106,9 +115,11 @@ void sf__bk_walk_levels(const sf__bk_tables *t, uint64_t key, sf__bk_scratch *ws
         ws->n_touched = nt;
         return;
     }
+    const uint32_t bm1 = (uint32_t)(bthr - 1); /* bthr >= 1: the root broke */
     ws->q[1][0][0] = key + 3 * PHI; /* id 2 */
-    ws->q[1][0][1] = s;
+    ws->q[1][0][1] = SF__BK_DOFF - 1 + 2 * s;
     ws->qn[1] = 1;
+    ws->elo[1] = ws->ehi[1] = (uint8_t)(SF__BK_DOFF - 1 + 2 * s);
     unsigned g = 1;
     for (;;) {
         uint32_t n = ws->qn[g];
@@ -118,29 +129,36 @@ void sf__bk_walk_levels(const sf__bk_tables *t, uint64_t key, sf__bk_scratch *ws
         }
         if (n > SF__BK_BATCH) n = SF__BK_BATCH;
         const uint32_t from = ws->qn[g] -= n; /* take the last n, like a stack */
-        const uint64_t *tb = t->side_thr + SF__BK_DOFF - g;
-        const unsigned c0 = cell_of(g, 0);
+        const unsigned elo = ws->elo[g], ehi = ws->ehi[g];
+        /* cell of shape e at level g: i = (e - 62 + g) / 2 */
+        const unsigned c0 = cell_of(g, 0) + (unsigned)(((int)elo - SF__BK_DOFF + (int)g) / 2);
         if (g + 1 < G) {
-            uint32_t m;
-            uint64_t seen = batch_queue(ws->q[g] + from, n, kp, bthr, tb, ws->q[g + 1], bcnt, &m);
-            for (; seen; seen &= seen - 1) {
-                const unsigned i = (unsigned)__builtin_ctzll(seen);
-                sf__bk_count(cnt, touched, &nt, c0 + i, bcnt[i]);
-                bcnt[i] = 0;
+            const uint32_t m = batch_queue(ws->q[g] + from, n, kp, bm1, sh, ws->q[g + 1]);
+            unsigned lo = SF__BK_ND, hi = 0;
+            for (unsigned e = elo, c = c0; e <= ehi; e += 2, c++) {
+                const uint64_t v = CNT(e);
+                if (!v) continue;
+                CNT(e) = 0;
+                sf__bk_count(cnt, touched, &nt, c, v & 0xffffffffu);
+                if (lo > e) lo = e;
+                hi = e;
             }
             if (m) { /* the children first: this keeps the queues bounded */
-                ws->qn[++g] = m;
+                g++;
+                ws->qn[g] = m;
+                ws->elo[g] = (uint8_t)(lo - 1);
+                ws->ehi[g] = (uint8_t)(hi + 1);
             }
         } else {
-            const unsigned cg = cell_of(G, 0);
-            for (uint64_t seen = batch_last(ws->q[g] + from, n, bthr, tb, bcnt); seen;
-                 seen &= seen - 1) {
-                const unsigned i = (unsigned)__builtin_ctzll(seen);
-                const uint64_t v = bcnt[i];
-                bcnt[i] = 0;
-                sf__bk_count(cnt, touched, &nt, c0 + i, v & LAST_MASK);
-                sf__bk_count(cnt, touched, &nt, cg + i, 2 * ((v >> LAST_SHIFT) & LAST_MASK));
-                sf__bk_count(cnt, touched, &nt, cg + i + 1, 2 * (v >> (2 * LAST_SHIFT)));
+            batch_last(ws->q[g] + from, n, bm1, sh);
+            for (unsigned e = elo, c = c0; e <= ehi; e += 2, c++) {
+                const uint64_t v = CNT(e);
+                if (!v) continue;
+                CNT(e) = 0;
+                sf__bk_count(cnt, touched, &nt, c, v & LAST_MASK);
+                /* cell (G, i) is cell (G - 1, i) + G */
+                sf__bk_count(cnt, touched, &nt, c + g + 1, 2 * ((v >> LAST_SHIFT) & LAST_MASK));
+                sf__bk_count(cnt, touched, &nt, c + g + 2, 2 * (v >> (2 * LAST_SHIFT)));
             }
         }
     }

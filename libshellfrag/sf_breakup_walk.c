@@ -143,6 +143,7 @@ static int parts_alloc(thread_part *parts, int nt, const sf__bk_tables *t)
         if (!parts[k].ws) return sf__fail(NULL, SF_ENOMEM, "break-up scratch");
         parts[k].ws->wsum = calloc(t->nb_rg, sizeof *parts[k].ws->wsum);
         if (!parts[k].ws->wsum) return sf__fail(NULL, SF_ENOMEM, "break-up scratch");
+        sf__bk_levels_init(parts[k].ws, t);
     }
     return SF_OK;
 }
