@@ -62,6 +62,7 @@ batch_queue(const pair_t *restrict src, uint32_t n, uint64_t kp, uint32_t bm1,
             uint64_t *restrict sh, pair_t *restrict dst)
 {
     pair_t *const dst0 = dst;
+#pragma GCC unroll 2
     for (const pair_t *end = src + n; src != end; src++) {
         const uint64_t z0 = (*src)[0], e = (*src)[1], z1 = z0 + PHI;
         /* sf__mix64 adds phi first: these are the hashes of node id and id + 1 */
