@@ -80,12 +80,6 @@ typedef void (*sf__png_row_fn)(void *ctx, uint32_t y, uint8_t *row);
 int sf__png_write(const char *path, uint32_t width, uint32_t height, int channels, int depth,
                   sf__png_row_fn fn, void *ctx);
 
-/* ---- atomic file writes -------------------------------------------------------- */
-/* Open "<path>.tmp.XXXXXX" for writing; *tmp_out receives the malloc'ed temp name. */
-int sf__atomic_open(const char *path, FILE **f_out, char **tmp_out);
-/* Close f and rename tmp over path (ok != 0), or remove tmp (ok == 0). */
-int sf__atomic_close(FILE *f, char *tmp, const char *path, int ok);
-
 /* ---- streaming labeller ---------------------------------------------------------- */
 typedef struct sf__frag_rec {
     uint64_t n, sx, sy;

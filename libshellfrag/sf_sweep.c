@@ -36,18 +36,9 @@ uint64_t sf_sweep_seed(uint64_t base_seed, uint32_t k, uint32_t r)
     return s ? s : 1; /* gsl's mt19937 maps seed 0 to its default seed */
 }
 
-uint64_t sf__fnv1a(uint64_t h, const void *data, size_t n)
-{
-    const unsigned char *p = data;
-    for (size_t i = 0; i < n; i++) {
-        h ^= p[i];
-        h *= 0x100000001b3ULL;
-    }
-    return h;
-}
 
-static uint64_t hash_u64(uint64_t h, uint64_t v) { return sf__fnv1a(h, &v, sizeof v); }
-static uint64_t hash_f64(uint64_t h, double v) { return sf__fnv1a(h, &v, sizeof v); }
+static uint64_t hash_u64(uint64_t h, uint64_t v) { return sf__fnv1a64(h, &v, sizeof v); }
+static uint64_t hash_f64(uint64_t h, double v) { return sf__fnv1a64(h, &v, sizeof v); }
 
 /* Every model option except those set per job (seed, the swept field) and threads
  * (results do not depend on it), so that results of one configuration are recognised. */
@@ -59,8 +50,8 @@ static uint64_t config_hash(const sf_sweep_options *o, const sf_sim_options *sim
     if (o->load == SF_SWEEP_IMPACT) c.v0 = 0;
     else c.p0 = 0;
     static const char tag[] = "libshellfrag sweep configuration 1";
-    uint64_t h = sf__fnv1a(SF__FNV_OFFSET, tag, sizeof tag);
-    h = sf__fnv1a(h, &c, sizeof c);
+    uint64_t h = sf__fnv1a64(SF__FNV1A64_OFFSET, tag, sizeof tag);
+    h = sf__fnv1a64(h, &c, sizeof c);
     h = hash_u64(h, (uint64_t)(uint32_t)o->load);
     h = hash_u64(h, o->n_nodes);
     h = hash_f64(h, o->radius);
@@ -70,7 +61,7 @@ static uint64_t config_hash(const sf_sweep_options *o, const sf_sim_options *sim
 
 uint64_t sf__sweep_job_key(const sf_sweep_t *sw, uint32_t k, uint32_t r)
 {
-    uint64_t h = hash_u64(SF__FNV_OFFSET, sw->hash);
+    uint64_t h = hash_u64(SF__FNV1A64_OFFSET, sw->hash);
     h = hash_f64(h, sw->values[k]);
     h = hash_u64(h, ((uint64_t)r << 32) | k);
     h = hash_u64(h, sf_sweep_seed(sw->opts.base_seed, k, r));

@@ -152,14 +152,14 @@ static int write_collapse(FILE *f, const void *ctx)
     return SF_OK;
 }
 
-static int write_table(const char *dir, const char *name, sf__sweep_write_fn fn,
+static int write_table(const char *dir, const char *name, sf__write_body_fn fn,
                        const table_ctx *t)
 {
     size_t len = strlen(dir) + strlen(name) + 2;
     char *path = malloc(len);
     if (!path) return sf__fail(NULL, SF_ENOMEM, "sf_sweep_analyse: no memory for a path");
     snprintf(path, len, "%s/%s", dir, name);
-    int rc = sf__sweep_write_atomic(path, fn, t, "sf_sweep_analyse");
+    int rc = sf__atomic_write(path, fn, t, NULL, "sf_sweep_analyse");
     free(path);
     return rc;
 }

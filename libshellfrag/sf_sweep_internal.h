@@ -34,18 +34,9 @@ struct sf_sweep_result {
 /* Job key of (k, r) of sw: hash of (config hash, value, k, r, seed). */
 uint64_t sf__sweep_job_key(const sf_sweep_t *sw, uint32_t k, uint32_t r);
 
-/* FNV-1a 64 over n bytes, continuing from h (start with SF__FNV_OFFSET). */
-#define SF__FNV_OFFSET 0xcbf29ce484222325ULL
-uint64_t sf__fnv1a(uint64_t h, const void *data, size_t n);
 
 /* A result with room for n fragments (arrays uninitialised); NULL without memory. */
 sf_sweep_result_t *sf__sweep_result_alloc(uint32_t n);
 
-/* Write a file atomically: fn(f, ctx) writes the content into a temporary file beside
- * path, which is flushed (fsync) and renamed over path. Returns SF_OK, SF_ENOMEM or
- * SF_EIO (message names `what` and the path); on failure path is unchanged. */
-typedef int (*sf__sweep_write_fn)(FILE *f, const void *ctx);
-int sf__sweep_write_atomic(const char *path, sf__sweep_write_fn fn, const void *ctx,
-                           const char *what);
 
 #endif /* SHELLFRAG_SF_SWEEP_INTERNAL_H */

@@ -179,13 +179,6 @@ static void encode(const sf_sweep_result_t *res, unsigned char *b)
     put_u64(p, sf__fnv1a64(SF__FNV1A64_OFFSET, b, (size_t)(p - b)));
 }
 
-/* ---- atomic writes ---- */
-
-int sf__sweep_write_atomic(const char *path, sf__sweep_write_fn fn, const void *ctx,
-                           const char *what)
-{
-    return sf__atomic_write(path, fn, ctx, NULL, what);
-}
 
 typedef struct {
     const unsigned char *b;
@@ -207,7 +200,7 @@ int sf_sweep_result_save(const sf_sweep_result_t *res, const char *path)
     if (!b) return sf__fail(NULL, SF_ENOMEM, "sf_sweep_result_save: no memory for %zu bytes", n);
     encode(res, b);
     bytes_ctx c = {b, n};
-    int rc = sf__sweep_write_atomic(path, write_bytes, &c, "sf_sweep_result_save");
+    int rc = sf__atomic_write(path, write_bytes, &c, NULL, "sf_sweep_result_save");
     free(b);
     return rc;
 }
