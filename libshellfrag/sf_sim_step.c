@@ -478,6 +478,12 @@ static void block_drift_deferred(sf_sim_t *s, int b)
     const double dt = s->dt, h = 0.5 * dt, xl = s->x_limit;
     int bad = (int)B->pre_bad;
     for (uint32_t i = B->lo; i < B->hi; i++) {
+        /* few nodes are flagged: skip eight clear flags at a time */
+        uint64_t w;
+        if ((i & 7) == 0 && i + 8 <= B->hi && (memcpy(&w, s->defer + i, 8), w == 0)) {
+            i += 7;
+            continue;
+        }
         if (!s->defer[i]) continue;
         double *fi = s->f + 4 * i;
         bad |= sf__sim_drift_node(s->x + 3 * i, s->v + 3 * i, fi[0], fi[1], fi[2],
