@@ -239,6 +239,46 @@ START_TEST(full_equals_stream)
 }
 END_TEST
 
+/* Streaming mode walks each tree level by level in batches, full mode depth first: both
+ * must count the same fragments in the edge cases of the level walk (no or one
+ * generation; levels many batches wide at p = 1; shapes spreading far with the equal
+ * rule; side thresholds of 2^32 at r = 1e15; the deepest trees, G = 62). */
+static const struct {
+    double p, r;
+    uint32_t G;
+    uint64_t n0;
+    int32_t side;
+} walk_cases[] = {{0.6, 20, 0, 50, SF_BREAKUP_SIDE_PROPORTIONAL},
+                  {0.6, 20, 1, 50, SF_BREAKUP_SIDE_PROPORTIONAL},
+                  {0.6, 3, 2, 50, SF_BREAKUP_SIDE_EQUAL},
+                  {1.0, 20, 11, 3, SF_BREAKUP_SIDE_PROPORTIONAL},
+                  {0.55, 1, 40, 300, SF_BREAKUP_SIDE_EQUAL},
+                  {0.6, 1e15, 34, 20, SF_BREAKUP_SIDE_PROPORTIONAL},
+                  {0.45, 2, 62, 2000, SF_BREAKUP_SIDE_PROPORTIONAL}};
+
+START_TEST(stream_walk_matches_full)
+{
+    const int vg = sf_test_under_valgrind();
+    sf_breakup_options o = base_options(walk_cases[_i].p, walk_cases[_i].r, walk_cases[_i].G,
+                                        walk_cases[_i].n0 / (vg ? 4 : 1) + 1,
+                                        SF_BREAKUP_MODE_FULL);
+    o.side_rule = walk_cases[_i].side;
+    sf_breakup_t *full = run_model(&o);
+    o.mode = SF_BREAKUP_MODE_STREAM;
+    sf_breakup_t *stream = run_model(&o);
+    assert_same_tables(full, stream);
+    if (o.p == 1.0) { /* every fragment reaches G: n0 2^G of them, all in generation G */
+        uint64_t gen[63];
+        size_t ng;
+        SF_ASSERT_OK(sf_breakup_copy_generation_counts(stream, gen, 63, &ng));
+        ck_assert_uint_eq(gen[o.generations], o.n_initial << o.generations);
+        ck_assert_uint_eq(results_of(stream).n_fragments, o.n_initial << o.generations);
+    }
+    sf_breakup_free(full);
+    sf_breakup_free(stream);
+}
+END_TEST
+
 START_TEST(threads_identical)
 {
     for (int mode = 0; mode < 2; mode++) {
@@ -452,6 +492,8 @@ Suite *sf_breakup_suite(void)
     tcase_add_test(c, square_shape_factor);
     tcase_add_test(c, equal_rule_keeps_elongation);
     tcase_add_test(c, full_equals_stream);
+    tcase_add_loop_test(c, stream_walk_matches_full, 0,
+                        (int)(sizeof walk_cases / sizeof *walk_cases));
     tcase_add_test(c, threads_identical);
     tcase_add_test(c, mass_and_counts);
     suite_add_tcase(s, c);
