@@ -121,31 +121,34 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
         }
         const uint32_t qe = row[i + 1];
         for (uint32_t q = row[i]; q < qe; q++) {
+            /* pointers from a 64-bit index: 32-bit 3 * j + 1 forces one address
+             * computation per component (it may wrap), about 20% of the loop */
             const uint32_t j = sp[q].j;
-            const double dx = x[3 * j] - xi, dy = x[3 * j + 1] - yi, dz = x[3 * j + 2] - zi;
+            const double *xj = x + 3 * (size_t)j, *vj = v + 3 * (size_t)j;
+            double *fj = f + 4 * (size_t)j, *fdj = damped ? fd + 3 * (size_t)j : NULL;
+            const double dx = xj[0] - xi, dy = xj[1] - yi, dz = xj[2] - zi;
             const double r = sqrt(dx * dx + dy * dy + dz * dz);
             double g = sp[q].k * (r - sp[q].l0) / r;
             if (damped) {
-                const double dvd =
-                    (v[3 * j] - vxi) * dx + (v[3 * j + 1] - vyi) * dy + (v[3 * j + 2] - vzi) * dz;
+                const double dvd = (vj[0] - vxi) * dx + (vj[1] - vyi) * dy + (vj[2] - vzi) * dz;
                 const double gd = c[q] * dvd / (r * r);
                 g += gd;
                 dfx += gd * dx;
                 dfy += gd * dy;
                 dfz += gd * dz;
                 if (j < hi) {
-                    fd[3 * j] -= gd * dx;
-                    fd[3 * j + 1] -= gd * dy;
-                    fd[3 * j + 2] -= gd * dz;
+                    fdj[0] -= gd * dx;
+                    fdj[1] -= gd * dy;
+                    fdj[2] -= gd * dz;
                 }
             }
             fx += g * dx;
             fy += g * dy;
             fz += g * dz;
             if (j < hi) {
-                f[4 * j] -= g * dx;
-                f[4 * j + 1] -= g * dy;
-                f[4 * j + 2] -= g * dz;
+                fj[0] -= g * dx;
+                fj[1] -= g * dy;
+                fj[2] -= g * dz;
             }
             if (__builtin_expect(r > sp[q].lcrit, 0)) {
                 cand[nc++] = q;
