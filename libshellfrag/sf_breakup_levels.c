@@ -1,5 +1,6 @@
 /*
- * Streaming-mode walk of one tree, a level at a time, with no unpredictable branch.
+ * Streaming-mode walk of one tree, a level at a time, with no unpredictable branch per
+ * node.
  *
  * It visits the same nodes and draws the same random numbers as the depth-first walk of
  * sf_breakup_walk.c (node id of the tree keyed `key` gets sf__mix64(key + id * phi): low
@@ -32,10 +33,10 @@
 
 #define PHI 0x9e3779b97f4a7c15ULL
 
-/* A shape count below level G - 1: pairs << 32 | final fragments. Fields of a shape
- * count at level G - 1: final pairs' nodes, final halves that halved
- * b (cell (G, i)) and that halved a (cell (G, i + 1)), divided by 2; 21 bits each, and a
- * batch adds at most 2 SF__BK_BATCH to a field. */
+/* A shape count below level G - 1 is pairs << 32 | final fragments. At level G - 1 it
+ * has three 21-bit fields: final nodes, and the broken nodes that halved b (two final
+ * halves in cell (G, i)) or a (cell (G, i + 1)); a batch adds at most 2 SF__BK_BATCH to
+ * a field. */
 #define LAST_SHIFT 21
 #define LAST_MASK ((1ULL << LAST_SHIFT) - 1)
 
@@ -54,9 +55,10 @@ void sf__bk_levels_init(sf__bk_scratch *ws, const sf__bk_tables *t)
     }
 }
 
-/* n pairs of level g < G - 1: queue the broken nodes' children into dst (*m_out pairs)
- * and count the final nodes per shape. A node breaks if its low 32 bits are <= bm1
- * (break_thr - 1). */
+/* n pairs of level g < G - 1: queue the broken nodes' children into dst and count the
+ * pairs and final nodes per shape; returns the pairs queued. A node breaks if its low 32
+ * bits are <= bm1 (break_thr - 1), and halves a if its high 32 bits are below the
+ * shape's threshold. */
 static __attribute__((noinline)) uint32_t
 batch_queue(const pair_t *restrict src, uint32_t n, uint64_t kp, uint32_t bm1,
             uint64_t *restrict sh, pair_t *restrict dst)
