@@ -74,6 +74,18 @@ for N in 23000 1000000; do
               (l1 == "-") ? "-" : sprintf("%.2fx", l1/o1), l2, br, m, lr }'
     done
 done
+# Ours against the plain scalar velocity-Verlet loop (perf-anchors 5.2 "scatter+int")
+# on the same network, interleaved in one process (bench/sim_speed), CPU time: on this
+# shared machine the wall clock also counts other jobs, and the ratio is what to read.
+echo "ours vs the plain scalar loop, one process, 1 thread, CPU time (median of 5):"
+printf "%-9s %9s %9s %9s %s\n" N "ours" "plain" "plain/ours" "bitwise equal"
+for N in 23000 1000000; do
+    if [ "$N" = 1000000 ] && [ "${SIM_BENCH_BIG:-1}" = 0 ]; then continue; fi
+    if [ "$N" = 23000 ]; then K=300; else K=20; fi
+    $B/bench/sim_speed $N $K 5 1 0.005 > "$T/sp"
+    awk -v N=$N -v o=$(field "$T/sp" ours_cpu_ns_median) -v p=$(field "$T/sp" plain_cpu_ns_median) \
+        -v e=$(field "$T/sp" bitwise_equal) 'BEGIN{printf "%-9s %9.3g %9.3g %8.2fx %s\n", N, o, p, p/o, e}'
+done
 echo "ns = nanoseconds per initial spring per step; broken = ours/LAMMPS after the run (1 thread);"
 echo "B/node = our memory beyond the mesh per node (LAMMPS: peak RSS per node, whole process)"
 echo "targets: ours 1t <= 2.5 ns (23k), <= 5 ns (1M); 2t/1t >= 1.8x; B/node <= 500"

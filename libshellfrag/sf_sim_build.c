@@ -186,10 +186,10 @@ static int make_blocks(sf_sim_t *s)
  * starting at a different offset within a 4 KiB page. Separately allocated large
  * arrays all start at the same page offset, so x[i], v[i] and f[i] share their low 12
  * address bits and loads can wait behind unrelated stores ("4K aliasing"). f is
- * 32-byte aligned for the SIMD kernel, x has a padding double for its 4-lane loads. */
+ * 32-byte aligned for the SIMD kernel. */
 static int node_arena(sf_sim_t *s)
 {
-    const size_t n = s->n, len[4] = {3 * n + 1, 3 * n, 4 * n, n};
+    const size_t n = s->n, len[4] = {3 * n, 3 * n, 4 * n, n};
     size_t off[4], total = 0;
     for (int a = 0; a < 4; a++) {
         total = (total + 4095) / 4096 * 4096 + (size_t)a * 832; /* 832 = 13 * 64 */

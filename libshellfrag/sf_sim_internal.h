@@ -41,9 +41,8 @@ struct sf_sim {
     uint32_t n, ne, nt, nh;
 
     /* nodes. f is [n][4] (lane 3 is padding) so that the SIMD kernel adds a spring's
-     * force to a node with one vector operation; x has one padding double after
-     * [n][3] for the kernel's 4-lane loads. f is zeroed where it is used up (in the
-     * drift), so the force loop does not need a pass of its own to clear it. */
+     * force to a node with one vector operation. f is zeroed where it is used up (in
+     * the drift), so the force loop does not need a pass of its own to clear it. */
     double *x, *v, *f, *m, *inv_m, *x0, *dloss, *xprev;
     void *node_arena;  /* the allocation holding x, v, f, inv_m (node_arena()) */
     /* [n] nodes the force loop must not drift (see one_step): 2 = has a spring to

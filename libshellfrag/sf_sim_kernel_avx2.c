@@ -10,8 +10,8 @@
  * Bitwise the same as the scalar loop in sf_sim_step.c (block_springs), which is what
  * keeps results independent of the CPU: each lane does the scalar operations in the
  * scalar order.
- * - d = x_j - x_i is one vector subtraction on 4-lane loads of the [n][3] positions
- *   (lane 3, the next node's x, is zeroed);
+ * - d = x_j - x_i is one vector subtraction on masked loads of the [n][3] positions
+ *   (lane 3 is 0 - 0);
  * - r^2 = (dx dx + dy dy) + dz dz: hadd gives dx dx + dy dy and dz dz + 0 (exact: a
  *   square is never -0), one scalar add; sqrt and g = (k (r - l0)) / r are scalar;
  * - g d is added to f_i and subtracted from f_j in spring order, as in the scalar loop
@@ -35,7 +35,10 @@ __attribute__((target("avx2"))) uint32_t sf__sim_rows_avx2(sf_sim_t *s, sf__bloc
                                                           int predrift)
 {
     uint8_t *restrict defer = s->defer;
-    double *restrict x = s->x; /* [n][3] plus one padding double: 4-lane loads */
+    double *restrict x = s->x;
+    /* masked loads of lanes 0-2: lane 3 (the next node's x, possibly being drifted by
+     * another thread) is neither read nor used */
+    const __m256i xyz = _mm256_set_epi64x(0, -1, -1, -1);
     double *restrict f = s->f;
     double *restrict v = s->v;
     const double *restrict im = s->inv_m;
@@ -47,14 +50,13 @@ __attribute__((target("avx2"))) uint32_t sf__sim_rows_avx2(sf_sim_t *s, sf__bloc
     uint32_t nc = 0;
     int bad = 0;
     for (uint32_t i = B->lo; i < hi; i++) {
-        const __m256d xi = _mm256_loadu_pd(x + 3 * (size_t)i);
+        const __m256d xi = _mm256_maskload_pd(x + 3 * (size_t)i, xyz);
         __m256d fi = _mm256_load_pd(f + 4 * (size_t)i);
         const uint32_t qe = row[i + 1];
         for (uint32_t q = row[i]; q < qe; q++) {
             const sf__spring *p = sp + q;
             const uint32_t j = p->j;
-            const __m256d d =
-                _mm256_blend_pd(_mm256_sub_pd(_mm256_loadu_pd(x + 3 * (size_t)j), xi), zero, 8);
+            const __m256d d = _mm256_sub_pd(_mm256_maskload_pd(x + 3 * (size_t)j, xyz), xi);
             const __m256d hh = _mm256_hadd_pd(_mm256_mul_pd(d, d), _mm256_mul_pd(d, d));
             const double r2 = _mm_cvtsd_f64(_mm256_castpd256_pd128(hh)) +
                               _mm_cvtsd_f64(_mm256_extractf128_pd(hh, 1));
