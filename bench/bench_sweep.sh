@@ -12,7 +12,7 @@ SWEEP=$B/bin/sf-sweep
 [ -x "$SWEEP" ] || { echo "bench_sweep: $SWEEP missing"; exit 1; }
 W=$(mktemp -d "${TMPDIR:-/tmp}/sf-sweep-bench.XXXXXX")
 trap 'rm -rf "$W"' EXIT
-N=${SF_BENCH_SWEEP_NODES:-3000}
+N=${SF_BENCH_SWEEP_NODES:-6000}  # long enough that the serial scan and analysis (~0.5 s) do not cap the speed-up
 ARGS="--load impact --values 0.03:0.3:8:log --realizations 3 --nodes $N --seed 3 --threads 1
       --dt-safety 0.3 --t-max 13.3 --quiet-time 4.4 --bootstrap 20"
 JOBS=24
