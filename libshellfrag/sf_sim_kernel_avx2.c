@@ -60,7 +60,8 @@ __attribute__((target("avx2"))) uint32_t sf__sim_rows_avx2(sf_sim_t *s, sf__bloc
             const __m256d hh = _mm256_hadd_pd(_mm256_mul_pd(d, d), _mm256_mul_pd(d, d));
             const double r2 = _mm_cvtsd_f64(_mm256_castpd256_pd128(hh)) +
                               _mm_cvtsd_f64(_mm256_extractf128_pd(hh, 1));
-            const double r = __builtin_sqrt(r2);
+            /* sqrtsd itself: the library's sqrt() would also test for errno's sake */
+            const double r = _mm_cvtsd_f64(_mm_sqrt_pd(_mm_set_sd(r2)));
             const double g = p->k * (r - p->l0) / r;
             const __m256d gd = _mm256_mul_pd(_mm256_set1_pd(g), d);
             fi = _mm256_add_pd(fi, gd);
