@@ -41,8 +41,11 @@ ifeq ($(SANITIZE),1)
 SAN_FLAGS = -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
 endif
 
+# -ffp-contract=off: no fused multiply-add, so results are the same bit for bit on every
+# CPU; -fno-math-errno: sqrt needs no errno branch (its result is correctly rounded either
+# way, so numbers do not change) and can be vectorised.
 WARN      = -Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes
-SF_CFLAGS = -std=c11 $(WARN) -fPIC -fvisibility=hidden -ffp-contract=off -fopenmp \
+SF_CFLAGS = -std=c11 $(WARN) -fPIC -fvisibility=hidden -ffp-contract=off -fno-math-errno -fopenmp \
             -DSF_BUILDING -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -Iinclude -Ilibshellfrag \
             $(DEP_CFLAGS) $(SAN_FLAGS)
 SO_LDFLAGS = -shared -Wl,-soname,libshellfrag.so.$(SOVERSION) \

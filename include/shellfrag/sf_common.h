@@ -81,7 +81,7 @@ SF_API const char *sf_version_string(void);
     X(SF_EINTERNAL, -8, "internal error")                                  \
     X(SF_EIO, -9, "input/output error")                                    \
     X(SF_EFORMAT, -10, "bad, truncated or corrupted file or data")         \
-    X(SF_EUNSTABLE, -11, "time step above the stability limit")            \
+    X(SF_EUNSTABLE, -11, "unstable: time step above the stability limit, or the state diverged")            \
     X(SF_ENOTFOUND, -12, "no such item")
 
 /** Status codes; see SF_STATUS_MAP. */
