@@ -1,6 +1,7 @@
 /* sf-breakup: run the binary break-up model (Fig. 5 of the paper), print one JSON line
  * and optionally write the three plot tables as CSV files into a directory. */
 #include <stdio.h>
+#include <unistd.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -43,7 +44,7 @@ static int write_table(const sf_breakup_t *bk, int32_t which, const char *dir, c
     }
     char path[4096], tmp[4200];
     snprintf(path, sizeof path, "%s/%s", dir, name);
-    snprintf(tmp, sizeof tmp, "%s.tmp", path);
+    snprintf(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid()); /* unique per process */
     FILE *f = fopen(tmp, "w");
     if (!f) {
         free(t);
