@@ -38,7 +38,8 @@ awk -v j=$JOBS -v a="$t1" -v b="$t2" -v u1="$(busy "$W/w1" "$t1" 1)" -v u2="$(bu
 if command -v mpicc > /dev/null 2>&1 && command -v mpirun > /dev/null 2>&1; then
     mpicc -std=c11 -O2 -D_POSIX_C_SOURCE=200809L -DSF_USE_MPI -Iinclude examples/sf-sweep.c \
         -o "$W/sf-sweep-mpi" -L"$B/lib" -lshellfrag -Wl,-rpath,"$(cd "$B/lib" && pwd)" -lm || exit 1
-    MPIRUN="mpirun --allow-run-as-root --oversubscribe -np 2 $W/sf-sweep-mpi"
+    # no --oversubscribe: 2 ranks on 2 cores fit, and oversubscribed ranks yield when idle
+    MPIRUN="mpirun --allow-run-as-root -np 2 $W/sf-sweep-mpi"
     t3=$(run "mpirun -np 2" "$W/mpi" $MPIRUN)
     cmp -s "$W/w1/order_parameters.csv" "$W/mpi/order_parameters.csv" || { echo "bench_sweep: MPI aggregate differs"; exit 1; }
     t0=$(run "mpirun -np 2, nothing to do" "$W/mpi" $MPIRUN) # start-up, scan and analysis only
