@@ -1,6 +1,7 @@
 """Common machinery of the Python classes: options structs and handle lifetime."""
 import ctypes
 
+from ._arrays import view
 from ._errors import check
 from ._lib import lib
 
@@ -43,6 +44,13 @@ class Handle:
         if not self._h:
             raise ValueError("%s is closed" % type(self).__name__)
         return self._h
+
+    def _array(self, fn, ctype, width=0):
+        """Read-only view of the borrowed array returned by lib.<fn>(handle, &n):
+        shape (n, width), or (n,) for width 0. The view keeps this handle alive."""
+        n = ctypes.c_size_t()
+        p = getattr(lib, fn)(self.handle, ctypes.byref(n))
+        return view(self, p, ctype, (n.value, width) if width else (n.value,))
 
     def close(self):
         if self._h:

@@ -2,7 +2,7 @@
 import ctypes
 
 from . import _protos
-from ._arrays import as_doubles, to_c_array, view
+from ._arrays import as_doubles, to_c_array
 from ._errors import check
 from ._handle import Handle, make_options, options_dict
 from ._lib import lib
@@ -79,11 +79,6 @@ class Fragments(Handle):
     @property
     def n_nodes(self):
         return lib.sf_frags_n_nodes(self.handle)
-
-    def _array(self, fn, ctype, width=0):
-        n = ctypes.c_size_t()
-        p = getattr(lib, fn)(self.handle, ctypes.byref(n))
-        return view(self, p, ctype, (n.value, width) if width else (n.value,))
 
     node_fragment = property(lambda self: self._array("sf_frags_node_fragment", ctypes.c_uint32))
     masses = property(lambda self: self._array("sf_frags_masses", ctypes.c_double))

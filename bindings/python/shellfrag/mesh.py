@@ -50,12 +50,6 @@ class Mesh(Handle):
     def write_vtp(self, path):
         check(lib.sf_mesh_write_vtp(self.handle, str(path).encode()))
 
-    def _array(self, fn, ctype, width):
-        n = ctypes.c_size_t()
-        p = getattr(lib, fn)(self.handle, ctypes.byref(n))
-        shape = (n.value, width) if width else (n.value,)
-        return view(self, p, ctype, shape)
-
     @property
     def radius(self):
         return lib.sf_mesh_radius(self.handle)

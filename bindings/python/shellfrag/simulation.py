@@ -4,7 +4,7 @@ import ctypes
 import weakref
 
 from . import _protos
-from ._arrays import as_doubles, to_c_array, view
+from ._arrays import as_doubles, to_c_array
 from ._errors import check
 from ._handle import Handle, make_options, options_dict
 from ._lib import C, lib
@@ -202,11 +202,6 @@ class Simulation(Handle):
     dt_limit = property(lambda self: lib.sf_sim_dt_limit(self.handle))
     breathing_omega = property(lambda self: lib.sf_sim_breathing_omega(self.handle))
     memory_bytes = property(lambda self: lib.sf_sim_memory_bytes(self.handle))
-
-    def _array(self, fn, ctype, width):
-        n = ctypes.c_size_t()
-        p = getattr(lib, fn)(self.handle, ctypes.byref(n))
-        return view(self, p, ctype, (n.value, width) if width else (n.value,))
 
     positions = property(lambda self: self._array("sf_sim_positions", ctypes.c_double, 3))
     velocities = property(lambda self: self._array("sf_sim_velocities", ctypes.c_double, 3))

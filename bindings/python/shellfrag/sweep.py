@@ -3,7 +3,7 @@ file per realization, resumable, aggregated into an Ensemble with the Fig. 7/8 f
 import ctypes
 
 from . import _protos
-from ._arrays import as_doubles, view
+from ._arrays import as_doubles
 from ._errors import check
 from ._handle import Handle, make_options, options_dict
 from ._lib import C, lib
@@ -66,11 +66,6 @@ class SweepResult(Handle):
         rec = _protos.sf_sweep_record(struct_size=ctypes.sizeof(_protos.sf_sweep_record))
         check(lib.sf_sweep_result_info(self.handle, ctypes.byref(rec)))
         return options_dict(rec)
-
-    def _array(self, fn, ctype):
-        n = ctypes.c_size_t()
-        p = getattr(lib, fn)(self.handle, ctypes.byref(n))
-        return view(self, p, ctype, (n.value,))
 
     masses = property(lambda self: self._array("sf_sweep_result_masses", ctypes.c_double))
     node_counts = property(lambda self: self._array("sf_sweep_result_node_counts", ctypes.c_uint32))
