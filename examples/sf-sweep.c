@@ -76,6 +76,8 @@ static int parse(int argc, char **argv, run_cfg *c, sf_sweep_options *so, double
     if (!*nv || !so->n_realizations || !c->out || c->steps || c->vtp_every) return 0;
     so->n_nodes = c->mesh.n_points;
     so->base_seed = c->mesh.seed;
+    so->placement = c->mesh.placement;
+    so->min_dist_frac = c->mesh.min_dist_frac;
     return workers;
 }
 

@@ -23,7 +23,8 @@ typedef struct run_cfg {
     "  --eps-c E --cross-section uniform|voronoi --mass voronoi|barycentric\n"                 \
     "  --thresholds common|uniform:W|weibull:M --break all|max --zeta Z --gamma G\n"          \
     "  --bending --thickness H --bend-scale B --theta-c T --dt DT --dt-safety F\n"            \
-    "  --stop quiet|tmax --quiet-time Q --t-min T --t-max T --progress K\n"
+    "  --stop quiet|tmax --quiet-time Q --t-min T --t-max T --progress K\n"                  \
+    "  --placement uniform|mindist[:F] (mesh points: Poisson, or min. distance F)\n"
 
 static double now_s(void)
 {
@@ -88,6 +89,13 @@ static int sim_flag(run_cfg *c, int argc, char **argv, int *i)
     } else if (!strcmp(f, "--stop")) {
         ok = !strcmp(a, "quiet") || !strcmp(a, "tmax");
         c->sim.stop_rule = strcmp(a, "tmax") ? SF_STOP_QUIET : SF_STOP_TMAX;
+    } else if (!strcmp(f, "--placement")) {
+        if (!strcmp(a, "uniform")) c->mesh.placement = SF_PLACEMENT_UNIFORM;
+        else if (!strcmp(a, "mindist")) c->mesh.placement = SF_PLACEMENT_MINDIST;
+        else if (!strncmp(a, "mindist:", 8) && num(a + 8, &x)) {
+            c->mesh.placement = SF_PLACEMENT_MINDIST;
+            c->mesh.min_dist_frac = x;
+        } else ok = 0;
     } else if (!strcmp(f, "--thresholds")) {
         if (!strcmp(a, "common")) c->sim.threshold_rule = SF_THRESHOLD_COMMON;
         else if (!strncmp(a, "uniform:", 8) && num(a + 8, &x)) {

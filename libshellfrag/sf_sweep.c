@@ -5,7 +5,10 @@
 
 #include "sf_sweep_internal.h"
 
-_Static_assert(sizeof(sf_sweep_options) == 48, "ABI: sf_sweep_options layout of 0.1.0");
+/* 0.1.0 had 48 bytes (up to hist_base); placement, mesh_flags and min_dist_frac were
+ * appended later, and callers built against the shorter layout get their defaults */
+#define SWEEP_OPTIONS_V1_SIZE 48
+_Static_assert(sizeof(sf_sweep_options) == 64, "ABI: sf_sweep_options layout");
 _Static_assert(sizeof(sf_sweep_record) == 104, "ABI: sf_sweep_record layout of 0.1.0");
 _Static_assert(sizeof(sf_sweep_counts) == 64, "ABI: sf_sweep_counts layout of 0.1.0");
 _Static_assert(sizeof(sf_sweep_summary) == 128, "ABI: sf_sweep_summary layout of 0.1.0");
@@ -20,11 +23,14 @@ static const sf_sweep_options sweep_defaults = {
     .dust_max_nodes = 1,
     .n_bootstrap = 200,
     .hist_base = 2.0,
+    .placement = SF_PLACEMENT_MINDIST,
+    .mesh_flags = 0,
+    .min_dist_frac = 0.5,
 };
 
 int sf_sweep_options_default(sf_sweep_options *opts, size_t struct_size)
 {
-    return sf__options_default(opts, struct_size, sizeof(sf_sweep_options),
+    return sf__options_default(opts, struct_size, SWEEP_OPTIONS_V1_SIZE,
                                sizeof(sf_sweep_options), &sweep_defaults, "sf_sweep_options");
 }
 
@@ -56,6 +62,13 @@ static uint64_t config_hash(const sf_sweep_options *o, const sf_sim_options *sim
     h = hash_u64(h, o->n_nodes);
     h = hash_f64(h, o->radius);
     h = hash_u64(h, o->base_seed);
+    /* the mesh placement only when not the default: result files written before these
+     * fields existed (always the default mesh) keep their hash */
+    if (o->placement != sweep_defaults.placement ||
+        o->min_dist_frac != sweep_defaults.min_dist_frac) {
+        h = hash_u64(h, (uint64_t)(uint32_t)o->placement);
+        h = hash_f64(h, o->placement == SF_PLACEMENT_MINDIST ? o->min_dist_frac : 0.0);
+    }
     return sf__mix64(h);
 }
 
@@ -84,6 +97,14 @@ static int check_options(const sf_sweep_options *o)
         return sf__fail(NULL, SF_EINVAL, "%s: dust_max_nodes=0, need >= 1", w);
     if (o->n_bootstrap < 1)
         return sf__fail(NULL, SF_EINVAL, "%s: n_bootstrap=0, need >= 1", w);
+    if (o->placement != SF_PLACEMENT_UNIFORM && o->placement != SF_PLACEMENT_MINDIST)
+        return sf__fail(NULL, SF_EINVAL, "%s: placement=%d, need 0 (uniform) or 1 (mindist)", w,
+                        (int)o->placement);
+    if (o->mesh_flags != 0)
+        return sf__fail(NULL, SF_EINVAL, "%s: mesh_flags=%u, need 0", w, o->mesh_flags);
+    if (!sf__finite(o->min_dist_frac) || o->min_dist_frac <= 0 || o->min_dist_frac > 0.8)
+        return sf__fail(NULL, SF_EINVAL, "%s: min_dist_frac=%g, need in (0, 0.8]", w,
+                        o->min_dist_frac);
     if (!sf__finite(o->hist_base) || o->hist_base <= 1)
         return sf__fail(NULL, SF_EINVAL, "%s: hist_base=%g, need finite > 1", w, o->hist_base);
     return SF_OK;
@@ -117,6 +138,8 @@ static int probe_model(const sf_sweep_options *o, const sf_sim_options *sim, dou
     if (rc) return rc;
     mo.n_points = 32;
     mo.radius = o->radius;
+    mo.placement = o->placement;
+    mo.min_dist_frac = o->min_dist_frac;
     sf_mesh_t *mesh = NULL;
     rc = sf_mesh_create(&mesh, &mo);
     if (rc) return rc;
@@ -138,7 +161,7 @@ int sf_sweep_create(sf_sweep_t **out, const sf_sweep_options *opts, const sf_sim
     if (!out) return sf__fail(NULL, SF_EINVAL, "sf_sweep_create: out is NULL");
     *out = NULL;
     sf_sweep_options o;
-    int rc = sf__options_load(&o, opts, sizeof o, sizeof o, &sweep_defaults, "sf_sweep_options");
+    int rc = sf__options_load(&o, opts, SWEEP_OPTIONS_V1_SIZE, sizeof o, &sweep_defaults, "sf_sweep_options");
     if (rc) return rc;
     sf_sim_options sdef, s;
     rc = SF_SIM_OPTIONS_DEFAULT(&sdef);

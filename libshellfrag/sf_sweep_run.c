@@ -53,6 +53,8 @@ int sf_sweep_run_job(const sf_sweep_t *sw, uint32_t k, uint32_t r, const char *d
     mo.n_points = sw->opts.n_nodes;
     mo.seed = seed;
     mo.radius = sw->opts.radius;
+    mo.placement = sw->opts.placement;
+    mo.min_dist_frac = sw->opts.min_dist_frac;
     sf_sim_options so = sw->sim;
     so.seed = seed;
     if (threads) so.threads = threads;

@@ -185,6 +185,65 @@ START_TEST(config_hash_and_jobs)
 }
 END_TEST
 
+/* The mesh placement is part of the configuration: Poisson points (shorter shortest
+ * springs, so a smaller stable dt) run more steps to the same t_max than the default
+ * minimum-distance mesh; the default placement keeps the hash of a sweep that never set
+ * it, and a caller built against the 0.1.0 layout (48 bytes) gets the defaults. */
+START_TEST(mesh_placement)
+{
+    sf_sweep_options o;
+    SF_ASSERT_OK(SF_SWEEP_OPTIONS_DEFAULT(&o));
+    ck_assert_int_eq(o.placement, SF_PLACEMENT_MINDIST);
+    ck_assert_double_eq(o.min_dist_frac, 0.5);
+    o.n_nodes = 200;
+    o.n_realizations = 1;
+    sf_sim_options so;
+    SF_ASSERT_OK(SF_SIM_OPTIONS_DEFAULT(&so));
+    so.stop_rule = SF_STOP_TMAX;
+    so.t_max = 0.5;
+    so.threads = 1;
+    double v = 0.01;
+    sf_sweep_t *def = NULL, *old = NULL, *poisson = NULL, *wide = NULL;
+    SF_ASSERT_OK(sf_sweep_create(&def, &o, &so, &v, 1));
+    sf_sweep_options o1 = o;
+    o1.struct_size = 48;
+    o1.placement = SF_PLACEMENT_UNIFORM; /* beyond 48 bytes: must be ignored */
+    SF_ASSERT_OK(sf_sweep_create(&old, &o1, &so, &v, 1));
+    ck_assert_uint_eq(sf_sweep_hash(old), sf_sweep_hash(def));
+    sf_sweep_options op = o;
+    op.placement = SF_PLACEMENT_UNIFORM;
+    SF_ASSERT_OK(sf_sweep_create(&poisson, &op, &so, &v, 1));
+    sf_sweep_options ow = o;
+    ow.min_dist_frac = 0.7;
+    SF_ASSERT_OK(sf_sweep_create(&wide, &ow, &so, &v, 1));
+    ck_assert_uint_ne(sf_sweep_hash(poisson), sf_sweep_hash(def));
+    ck_assert_uint_ne(sf_sweep_hash(wide), sf_sweep_hash(def));
+    ck_assert_uint_ne(sf_sweep_hash(wide), sf_sweep_hash(poisson));
+    sf_sweep_result_t *rd = NULL, *rp = NULL;
+    SF_ASSERT_OK(sf_sweep_run_job(def, 0, 0, NULL, 1, NULL, 0, NULL, &rd));
+    SF_ASSERT_OK(sf_sweep_run_job(poisson, 0, 0, NULL, 1, NULL, 0, NULL, &rp));
+    sf_sweep_record a = {.struct_size = sizeof a}, b = {.struct_size = sizeof b};
+    SF_ASSERT_OK(sf_sweep_result_info(rd, &a));
+    SF_ASSERT_OK(sf_sweep_result_info(rp, &b));
+    ck_assert_uint_gt(b.steps, 2 * a.steps);
+    op.min_dist_frac = 0.9;
+    sf_sweep_t *bad = def;
+    SF_ASSERT_RC(sf_sweep_create(&bad, &op, &so, &v, 1), SF_EINVAL);
+    ck_assert_ptr_nonnull(strstr(sf_last_error(), "min_dist_frac=0.9"));
+    ck_assert_ptr_null(bad);
+    op = o;
+    op.placement = 7;
+    SF_ASSERT_RC(sf_sweep_create(&bad, &op, &so, &v, 1), SF_EINVAL);
+    ck_assert_ptr_nonnull(strstr(sf_last_error(), "placement=7"));
+    sf_sweep_result_free(rd);
+    sf_sweep_result_free(rp);
+    sf_sweep_free(def);
+    sf_sweep_free(old);
+    sf_sweep_free(poisson);
+    sf_sweep_free(wide);
+}
+END_TEST
+
 START_TEST(result_round_trip)
 {
     sf_sweep_t *sw = new_sweep(SF_SWEEP_IMPACT, 3, 4, 0.02, 1);
@@ -549,6 +608,7 @@ Suite *sf_sweep_suite(void)
     tcase_add_test(core, seeds_deterministic_and_distinct);
     tcase_add_test(core, value_lists);
     tcase_add_test(core, config_hash_and_jobs);
+    tcase_add_test(core, mesh_placement);
     tcase_add_test(core, result_round_trip);
     tcase_add_test(core, corrupt_truncated_foreign);
     tcase_add_test(core, scan_classifies_files);

@@ -72,6 +72,11 @@ typedef struct sf_sweep_options {
                                   fit, >= 1; default 200 */
     double hist_base;        /**< analysis only: ratio of consecutive F(m) bin edges,
                                   > 1; default 2 */
+    int32_t placement;       /**< mesh point placement, enum sf_placement (sf_mesh.h);
+                                  default SF_PLACEMENT_MINDIST (as sf_mesh_options) */
+    uint32_t mesh_flags;     /**< 0 (reserved) */
+    double min_dist_frac;    /**< MINDIST minimum distance / mean spacing, in (0, 0.8];
+                                  default 0.5 (as sf_mesh_options) */
     /* since 0.1: append 8-byte fields here, never above; no implicit padding */
 } sf_sweep_options;
 

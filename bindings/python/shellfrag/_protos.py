@@ -592,6 +592,9 @@ class sf_sweep_options(Structure):
         ('dust_max_nodes', c_uint32),
         ('n_bootstrap', c_uint32),
         ('hist_base', c_double),
+        ('placement', c_int32),
+        ('mesh_flags', c_uint32),
+        ('min_dist_frac', c_double),
     ]
 
 

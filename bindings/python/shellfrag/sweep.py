@@ -8,6 +8,7 @@ from ._errors import check
 from ._handle import Handle, make_options, options_dict
 from ._lib import C, lib
 from .ensemble import Ensemble
+from .mesh import PLACEMENTS
 from .simulation import progress_trampoline, sim_options
 
 LOADS = {"impact": C["SF_SWEEP_IMPACT"], "pressure": C["SF_SWEEP_PRESSURE"]}
@@ -86,7 +87,8 @@ class Sweep(Handle):
     def __init__(self, values, sim=None, **options):
         super().__init__()
         self._progress_exc = None
-        opts = make_options(_protos.sf_sweep_options, "sf_sweep_options_default", options, {"load": LOADS})
+        opts = make_options(_protos.sf_sweep_options, "sf_sweep_options_default", options,
+                            {"load": LOADS, "placement": PLACEMENTS})
         so = sim_options(**(sim or {}))
         v, n = as_doubles(values)
         check(lib.sf_sweep_create(ctypes.byref(self._h), ctypes.byref(opts), ctypes.byref(so), v, n))

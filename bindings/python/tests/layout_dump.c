@@ -365,6 +365,9 @@ int main(void)
     printf("sf_sweep_options dust_max_nodes %zu %zu\n", offsetof(sf_sweep_options, dust_max_nodes), sizeof(((sf_sweep_options *)0)->dust_max_nodes));
     printf("sf_sweep_options n_bootstrap %zu %zu\n", offsetof(sf_sweep_options, n_bootstrap), sizeof(((sf_sweep_options *)0)->n_bootstrap));
     printf("sf_sweep_options hist_base %zu %zu\n", offsetof(sf_sweep_options, hist_base), sizeof(((sf_sweep_options *)0)->hist_base));
+    printf("sf_sweep_options placement %zu %zu\n", offsetof(sf_sweep_options, placement), sizeof(((sf_sweep_options *)0)->placement));
+    printf("sf_sweep_options mesh_flags %zu %zu\n", offsetof(sf_sweep_options, mesh_flags), sizeof(((sf_sweep_options *)0)->mesh_flags));
+    printf("sf_sweep_options min_dist_frac %zu %zu\n", offsetof(sf_sweep_options, min_dist_frac), sizeof(((sf_sweep_options *)0)->min_dist_frac));
     printf("sf_sweep_record - 0 %zu\n", sizeof(sf_sweep_record));
     printf("sf_sweep_record struct_size %zu %zu\n", offsetof(sf_sweep_record, struct_size), sizeof(((sf_sweep_record *)0)->struct_size));
     printf("sf_sweep_record load %zu %zu\n", offsetof(sf_sweep_record, load), sizeof(((sf_sweep_record *)0)->load));

@@ -37,6 +37,10 @@ class TestSweep(unittest.TestCase):
             self.assertAlmostEqual(sw.controls[1], 0.5 * 4 * math.pi * 0.3 ** 2, places=12)  # E0 = M v0^2/2
             self.assertEqual(sw.hash, small().hash)
             self.assertNotEqual(sw.hash, small(base_seed=2).hash)
+            # the mesh placement is part of the configuration, given by name
+            self.assertEqual(sw.hash, small(placement="mindist", min_dist_frac=0.5).hash)
+            self.assertNotEqual(sw.hash, small(placement="uniform").hash)
+            self.assertNotEqual(sw.hash, small(min_dist_frac=0.7).hash)
         with self.assertRaises(shellfrag.InvalidArgument):
             shellfrag.Sweep([0.1, 0.1])
         with self.assertRaises(ValueError):
