@@ -80,7 +80,7 @@ BENCH_BIN = $(BENCH_SRC:bench/%.c=$(B)/bench/%)
 
 .PHONY: all lib examples check check-c check-exports check-headers check-python \
         check-valgrind demo bench deps install uninstall abi-dump abi-check docs clean \
-        figures $(PCFILE)
+        figures reproduce $(PCFILE)
 
 all: lib examples
 
@@ -215,6 +215,11 @@ abi-check: lib
 	  else cat $(B)/abi-report.txt; echo "abi-check: ABI break against $(ABI_BASELINE)"; exit 1; fi; \
 	elif [ $$((rc & 3)) -ne 0 ]; then cat $(B)/abi-report.txt; echo "abi-check: abidiff failed ($$rc)"; exit 1; \
 	else echo "abi-check: compatible with $(ABI_BASELINE) (abidiff $$rc)"; fi
+
+# The reproduction study (docs/reproduction.md) at reduced size, within an hour on two
+# cores; `sh examples/study/reproduce.sh $(B) --full` runs the report's sizes (hours).
+reproduce: lib examples
+	sh examples/study/reproduce.sh $(B)
 
 # The paper's figures from library output (docs/figures/*.png), small defaults.
 figures: lib

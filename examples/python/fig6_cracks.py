@@ -4,6 +4,7 @@ run (P0 = 4 P_c), projected on the initial sphere and coloured by fragment (fron
 hemispheres, orthographic view). E_c and P_c come from sweep.py's data when it exists."""
 import math
 import os
+import sys
 
 import numpy as np
 from matplotlib.collections import PolyCollection
@@ -11,6 +12,16 @@ from matplotlib.collections import PolyCollection
 from _gallery import parser, plt, save, shellfrag
 
 DEFAULT_EC, DEFAULT_PC = 0.025, 0.012  # this model's transitions at N ~ 1500 (sweep.py)
+
+
+def definitions(data):
+    """The sweep definitions (sweep.json) if the sweep has been run, else None."""
+    path = os.path.join(data, "sweep.json")
+    if not os.path.exists(path):
+        return None
+    import json
+    with open(path) as f:
+        return json.load(f)
 
 
 def critical_values(data):
@@ -63,13 +74,22 @@ def main():
         a.nodes = 23000
     ec, pc = critical_values(a.data)
     T = 2 * math.pi / math.sqrt(2.0)
+    # the model options of the sweep that located E_c and P_c, so that the patterns are
+    # of the same model (and its N unless --nodes is given)
+    defs = definitions(a.data)
+    sims = {"impact": dict(dt_safety=0.3, t_max=3 * T, quiet_time=T),
+            "pressure": dict(dt_safety=0.3, t_max=3 * T, quiet_time=T, pressure_mode="intact")}
+    if defs:
+        sims = {ld: dict(defs["loads"][ld]["sim"]) for ld in sims}
+        if "--nodes" not in sys.argv and not a.paper:
+            a.nodes = defs["nodes"]
     mesh = shellfrag.Mesh(n_points=a.nodes, seed=a.seed)
     mass = sum(mesh.node_areas.tolist())
-    loads = (("impact, $E_0 = 2.8\\,E_c$", dict(v0=math.sqrt(2 * 2.8 * ec / mass))),
-             ("pressure, $P_0 = 4\\,P_c$", dict(p0=4 * pc, pressure_mode="intact")))
+    loads = (("impact, $E_0 = 2.8\\,E_c$", dict(sims["impact"], v0=math.sqrt(2 * 2.8 * ec / mass))),
+             ("pressure, $P_0 = 4\\,P_c$", dict(sims["pressure"], p0=4 * pc)))
     fig, axes = plt.subplots(2, 2, figsize=(6.4, 6.6))
     for row, (title, kw) in enumerate(loads):
-        with shellfrag.Simulation(mesh, seed=a.seed, dt_safety=0.3, t_max=3 * T, quiet_time=T, **kw) as sim:
+        with shellfrag.Simulation(mesh, seed=a.seed, **kw) as sim:
             sim.run()
             frags = sim.fragments()
         s = frags.summary()

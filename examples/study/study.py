@@ -1,0 +1,297 @@
+#!/usr/bin/env python3
+"""The reproduction study (docs/reproduction.md): which configuration of the model options
+reproduces the paper's DEM results, and how close it comes.
+
+Every study is one `sf-sweep` run (resumable: re-running skips finished realizations) into
+DATA/<name>; this script then adds what sf-sweep does not fit itself (tau with an
+exponential cut-off, the crossing points of M_max/M_tot, the broken fraction) and writes
+DATA/study.json and DATA/study.md (the tables of the report).
+
+  study.py run    [--stage options|paper|size|all] [--reduced] [--data DIR] [--bin DIR]
+  study.py report [--data DIR]
+  study.py figures --nodes N [--data DIR] [--out DIR]   (Figs. 6B, 7, 8 of the paper's
+      configuration at N, drawn by the gallery scripts from the study's result files)
+
+--reduced (what `make reproduce` runs) uses fewer realizations and smaller N, so that the
+whole study fits in an hour on two cores; the report states the sizes used."""
+import argparse
+import csv
+import glob
+import json
+import math
+import os
+import subprocess
+import sys
+import time
+
+import shellfrag
+
+T_BREATH = 2 * math.pi / math.sqrt(2.0)  # breathing period, R = E = rho = h = 1
+
+# Model configurations (sf-sweep flags). "default" is the library's default model.
+CONFIGS = {
+    "default": [],
+    "literal": ["--cross-section", "voronoi", "--zeta", "0"],
+    "literal_damped": ["--cross-section", "voronoi"],
+    "undamped": ["--zeta", "0"],
+    "global_damping": ["--zeta", "0", "--gamma", "0.05"],
+    "weibull5": ["--thresholds", "weibull:5"],
+    "uniform_band05": ["--thresholds", "uniform:0.5"],
+    "barycentric": ["--mass", "barycentric"],
+    # D = 1e-3 E h^3 / (12 (1 - nu^2)) = 9e-5 E h R^2, the model exploration's D = 1e-4
+    # (the full D of h = R would be a thick shell and cut the stable dt 50-fold)
+    "bending": ["--bending", "--bend-scale", "0.001"],
+    "bending_combined": ["--bending", "--bend-scale", "0.001", "--theta-c", "0.1"],
+    "poisson": ["--placement", "uniform"],
+    "mindist07": ["--placement", "mindist:0.7"],
+    "small_dt": ["--dt-safety", "0.07"],
+    "long_run": ["--t-max", "%.6g" % (20 * T_BREATH)],
+    "most_strained": ["--break", "max"],
+    "mode_all": ["--mode", "all"],
+    "mode_intact": ["--mode", "intact"],
+    "mode_pulse": ["--mode", "pulse:%.6g" % (0.5 * T_BREATH)],
+    "intact_literal": ["--mode", "intact", "--cross-section", "voronoi"],
+    "intact_undamped": ["--mode", "intact", "--zeta", "0"],
+    "intact_weibull5": ["--mode", "intact", "--thresholds", "weibull:5"],
+}
+# Run settings shared by every study: a 4x larger step than the library default (checked
+# by the "small_dt" study), ten breathing periods at most, quiet for three.
+COMMON = ["--dt-safety", "0.3", "--t-max", "%.6g" % (10 * T_BREATH),
+          "--quiet-time", "%.6g" % (3 * T_BREATH), "--bootstrap", "100"]
+IMPACT_VALUES = "0.025:0.16:16:log"
+PRESSURE_VALUES = "0.004:0.04:16:log"
+
+OPTION_STUDIES = ([("impact", c) for c in (
+    "default", "literal", "literal_damped", "undamped", "global_damping", "weibull5",
+    "uniform_band05", "barycentric", "bending", "bending_combined", "poisson", "mindist07",
+    "small_dt", "long_run", "most_strained")] +
+    [("pressure", c) for c in ("mode_all", "mode_intact", "mode_pulse", "intact_literal",
+                               "intact_undamped", "intact_weibull5")])
+
+
+def studies(stage, reduced, paper_config):
+    """(name, load, config, N, R, values) of every study of a stage."""
+    out = []
+    if stage in ("options", "all"):
+        n, r = (2000, 4) if reduced else (3000, 8)
+        out += [("%s_%s_N%d" % (ld, c, n), ld, c, n, r, None) for ld, c in OPTION_STUDIES]
+    if stage in ("paper", "all"):
+        n, r = (10000, 4) if reduced else (23000, 10)
+        for ld, c in paper_config:
+            out.append(("%s_%s_N%d" % (ld, c, n), ld, c, n, r, None))
+    if stage in ("size", "all"):
+        sizes = (2000, 5000, 10000) if reduced else (5000, 10000, 23000, 50000)
+        for n in sizes:
+            r = 4 if reduced else (10 if n <= 10000 else 4 if n <= 23000 else 3)
+            for ld, c in paper_config:
+                name = "%s_%s_N%d" % (ld, c, n)
+                if name not in [s[0] for s in out]:
+                    out.append((name, ld, c, n, r, None))
+    return out
+
+
+# The configurations chosen by the options stage (see docs/reproduction.md).
+PAPER_CONFIG = [("impact", "default"), ("pressure", "mode_intact")]
+
+
+def run_study(s, data, bindir):
+    name, load, config, n, r, values = s
+    out = os.path.join(data, name)
+    cmd = [os.path.join(bindir, "sf-sweep"), "--load", load,
+           "--values", values or (IMPACT_VALUES if load == "impact" else PRESSURE_VALUES),
+           "--realizations", str(r), "--nodes", str(n), "--seed", "1", "--workers", "2",
+           "--out", out] + COMMON + CONFIGS[config]
+    t0 = time.time()
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    if p.returncode != 0:
+        sys.stderr.write(p.stderr[-2000:])
+        raise SystemExit("study %s failed: %s" % (name, " ".join(cmd)))
+    summary = json.loads(p.stdout.strip().splitlines()[-1])
+    summary.update(study=name, config=config, flags=CONFIGS[config], command=" ".join(
+        ["sf-sweep"] + cmd[1:]), realizations=r)
+    with open(os.path.join(out, "summary.json"), "w") as f:
+        json.dump(summary, f)
+    print("%-32s %4d jobs ran in %6.0f s" % (name, summary["ran"], time.time() - t0), file=sys.stderr)
+
+
+def read_csv(path):
+    with open(path) as f:
+        return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(f)]
+
+
+def crossing(rows, level):
+    """Control value where <M_max/M_tot> first falls below level (log interpolation)."""
+    for a, b in zip(rows, rows[1:]):
+        if a["mmax"] >= level > b["mmax"]:
+            t = (a["mmax"] - level) / (a["mmax"] - b["mmax"])
+            return math.exp(math.log(a["control"]) + t * math.log(b["control"] / a["control"]))
+    return None
+
+
+def tau_fits(out, n_nodes, xc, rows):
+    """tau for each control value between x_c and 4 x_c, from the node counts of the
+    fragments (the largest of each realization left out) of at least 3 nodes: tau of
+    F(m) ~ m^-tau exp(-m/m*) (discrete MLE, m* free), and tau_ls, the least-squares slope
+    of the log-binned F(m) over 3..100 nodes (the window of the model exploration)."""
+    counts = {}
+    for path in glob.glob(os.path.join(out, "res_v*_r*.sfr")):
+        res = shellfrag.SweepResult.load(path)
+        info = res.info()
+        counts.setdefault(info["value_index"], []).extend(list(res.node_counts)[1:])
+    fits = []
+    for k, row in enumerate(rows):
+        if xc is None or not (xc < row["control"] <= 4 * xc) or k not in counts:
+            continue
+        c = [float(x) for x in counts[k] if x >= 3]
+        if len(c) < 30:
+            continue
+        try:
+            f = shellfrag.stats.fit_cutoff(c, 3, discrete=True)
+            ls = shellfrag.stats.fit_powerlaw_ls(c, xmin=3, xmax=100, base=2.0)
+        except shellfrag.ShellfragError:
+            continue
+        fits.append({"control": row["control"], "x": row["control"] / xc, "tau": f["tau"],
+                     "tau_err": f["tau_err"], "m_star_nodes": f["m_star"], "n": len(c),
+                     "tau_ls": ls["tau"], "tau_ls_err": ls["tau_err"]})
+    return fits
+
+
+def analyse(data, name):
+    out = os.path.join(data, name)
+    with open(os.path.join(out, "summary.json")) as f:
+        s = json.load(f)
+    rows = read_csv(os.path.join(out, "order_parameters.csv"))
+    reals = read_csv(os.path.join(out, "realizations.csv"))
+    xc = s.get("E_c", s.get("P_c"))
+    s["x90"], s["x50"], s["x10"] = (crossing(rows, v) for v in (0.9, 0.5, 0.1))
+    if s["x90"] and s["x10"] and s["x50"]:
+        s["width"] = (s["x10"] - s["x90"]) / s["x50"]  # relative width in the control
+    s["tau_fits"] = tau_fits(out, s["nodes"], xc, rows)
+    near = [t for t in s["tau_fits"] if t["x"] <= 2.0]
+    s["tau"] = sum(t["tau"] for t in near) / len(near) if near else None
+    s["tau_ls"] = sum(t["tau_ls"] for t in near) / len(near) if near else None
+    # abruptness: the largest step of <M_max/M_tot> between neighbouring values
+    s["max_step"] = max((a["mmax"] - b["mmax"] for a, b in zip(rows, rows[1:])), default=0)
+    s["mavg_peak"] = max(rows, key=lambda r: r["mavg"])["control"]
+    s["rows"] = rows
+    s["n_realizations_found"] = len(reals)
+    return s
+
+
+def fmt(v, e=None, p=3):
+    if v is None:
+        return "-"
+    return ("%.*g" % (p, v)) + ("" if e is None else " ± %.*g" % (2, e))
+
+
+def report(data):
+    results = []
+    for path in sorted(glob.glob(os.path.join(data, "*", "summary.json"))):
+        results.append(analyse(data, os.path.basename(os.path.dirname(path))))
+    with open(os.path.join(data, "study.json"), "w") as f:
+        json.dump(results, f, indent=1)
+    lines = ["| study | N | R | x_c | x50 | width | max step | alpha_mmax | beta_mmax | "
+             "gamma_mavg | delta | tau cut-off MLE | tau LS 3..100 | fits |", "|" + "---|" * 14]
+    for s in results:
+        xc, xe = (s.get("E_c"), s.get("E_c_err")) if "E_c" in s else (s.get("P_c"), s.get("P_c_err"))
+        lines.append("| %s | %d | %d | %s | %s | %s | %.2f | %s | %s | %s | %s | %s | %s | %s/%s |" % (
+            s["study"], s["nodes"], s["realizations"], fmt(xc, xe), fmt(s["x50"]),
+            fmt(s.get("width"), p=2), s["max_step"], fmt(s.get("alpha_mmax"), s.get("alpha_mmax_err")),
+            fmt(s.get("beta_mmax"), s.get("beta_mmax_err")),
+            fmt(s.get("gamma_mavg"), s.get("gamma_mavg_err")),
+            fmt(s.get("delta_collapse"), s.get("delta_collapse_err")), fmt(s["tau"]), fmt(s["tau_ls"]),
+            s.get("critical_fit"), s.get("collapse_fit")))
+    text = "\n".join(lines) + "\n"
+    with open(os.path.join(data, "study.md"), "w") as f:
+        f.write(text)
+    print(text)
+
+
+def sim_dict(flags):
+    """The sf_sim_options (Python names) that the sf-sweep flags of a study set; analysis
+    flags are skipped. Refuses what is not a simulation option (e.g. --placement)."""
+    names = {"--dt-safety": "dt_safety", "--t-max": "t_max", "--quiet-time": "quiet_time",
+             "--zeta": "zeta", "--gamma": "gamma", "--theta-c": "theta_c", "--eps-c": "eps_c"}
+    sim, i = {}, 0
+    while i < len(flags):
+        f, v = flags[i], flags[i + 1] if i + 1 < len(flags) else None
+        i += 2
+        if f in names:
+            sim[names[f]] = float(v)
+        elif f == "--cross-section":
+            sim["cross_section"] = v
+        elif f == "--mass":
+            sim["mass_rule"] = v
+        elif f == "--break":
+            sim["break_rule"] = "most_strained" if v == "max" else v
+        elif f == "--mode":
+            sim["pressure_mode"] = v.split(":")[0]
+            if v.startswith("pulse:"):
+                sim["pulse_duration"] = float(v[6:])
+        elif f == "--thresholds":
+            rule, _, w = v.partition(":")
+            sim["threshold_rule"] = rule
+            if rule != "common":
+                sim["threshold_width" if rule == "uniform" else "weibull_modulus"] = float(w)
+        elif f == "--bending":
+            sim["bending"] = 1
+            i -= 1
+        elif f != "--bootstrap":
+            raise SystemExit("figures: %s is not a simulation option" % f)
+    return sim
+
+
+def figures(data, out, n):
+    """Figs. 6B, 7 and 8 for the paper configuration at N = n: a definitions file in the
+    gallery's format (sweep.py) over the study's result directories, then the gallery."""
+    figdata = os.path.join(data, "figdata_N%d" % n)
+    os.makedirs(figdata, exist_ok=True)
+    loads, r = {}, None
+    for load, config in PAPER_CONFIG:
+        name = "%s_%s_N%d" % (load, config, n)
+        with open(os.path.join(data, name, "summary.json")) as f:
+            r = json.load(f)["realizations"]
+        link = os.path.join(figdata, load)
+        if os.path.islink(link):
+            os.remove(link)
+        os.symlink(os.path.join("..", name), link)
+        spec = IMPACT_VALUES if load == "impact" else PRESSURE_VALUES
+        loads[load] = {"values": shellfrag.sweep.parse_values(spec), "sim": sim_dict(COMMON + CONFIGS[config])}
+    with open(os.path.join(figdata, "sweep.json"), "w") as f:
+        json.dump({"nodes": n, "realizations": r, "sim": loads["impact"]["sim"], "loads": loads}, f, indent=1)
+    gallery = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python")
+    for script in ("fig7_critical.py", "fig8_collapse.py", "fig6_cracks.py"):
+        subprocess.run([sys.executable, os.path.join(gallery, script), "--data", figdata, "--out", out],
+                       check=True)
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("what", choices=("run", "report", "list", "figures"))
+    p.add_argument("--stage", default="all", choices=("options", "paper", "size", "all"))
+    p.add_argument("--reduced", action="store_true")
+    p.add_argument("--only", default="", help="comma-separated study names (default all)")
+    p.add_argument("--data", default=os.path.join("build", "study"))
+    p.add_argument("--bin", default=os.path.join("build", "bin"))
+    p.add_argument("--nodes", type=int, default=23000, help="figures: N of the paper stage")
+    p.add_argument("--out", default=os.path.join("build", "study", "figures"), help="figures: PNG directory")
+    a = p.parse_args()
+    todo = studies(a.stage, a.reduced, PAPER_CONFIG)
+    if a.only:
+        todo = [s for s in todo if s[0] in a.only.split(",")]
+    if a.what == "list":
+        for s in todo:
+            print(s[0])
+    elif a.what == "run":
+        os.makedirs(a.data, exist_ok=True)
+        for s in todo:
+            run_study(s, a.data, a.bin)
+        report(a.data)
+    elif a.what == "figures":
+        figures(a.data, a.out, a.nodes)
+    else:
+        report(a.data)
+
+
+if __name__ == "__main__":
+    main()
