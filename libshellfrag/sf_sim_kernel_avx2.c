@@ -1,23 +1,27 @@
 /*
- * The undamped spring loop with AVX2 (x86-64, chosen at run time): one spring per
- * vector, its three components in lanes 0-2, on the positions and the padded [n][4]
- * forces. One spring per vector (rather than four springs in the lanes) needs no
- * transposes and few registers: about 38 instructions per spring against 56 for four
- * springs in the lanes and 70 for the scalar loop (callgrind). Measured against the
- * plain scalar loop (bench/sim_speed), it was the fastest variant at 2,000 and 23,000
- * nodes; batching four springs' sqrt and divide into one vector op was 20% slower.
+ * The undamped spring loop with AVX2 (x86-64, chosen at run time), four springs at a
+ * time in spring order, on the [n][3] positions and the padded [n][4] forces.
  *
- * Bitwise the same as the scalar loop in sf_sim_step.c (block_springs), which is what
- * keeps results independent of the CPU: each lane does the scalar operations in the
- * scalar order.
- * - d = x_j - x_i is one vector subtraction on masked loads of the [n][3] positions
- *   (lane 3 is 0 - 0);
- * - r^2 = (dx dx + dy dy) + dz dz: hadd gives dx dx + dy dy and dz dz + 0 (exact: a
- *   square is never -0), one scalar add; sqrt and g = (k (r - l0)) / r are scalar;
- * - g d is added to f_i and subtracted from f_j in spring order, as in the scalar loop
- *   (lane 3 of f is padding and never read as a force).
- * No FMA: contraction would change the rounding (the library builds with
- * -ffp-contract=off).
+ * Why this shape (measured on the AMD EPYC this was tuned on, bench/sim_speed):
+ * - The divider does one vector sqrt or divide as fast as one scalar one (about 8 and
+ *   4 cycles): with scalar sqrt and divide they alone cost ~3.5 ns per spring. So
+ *   sqrt, divide and the break test run on four springs per vector.
+ * - A branch at each row end (rows hold ~3 springs, of varying length) is mispredicted
+ *   every few springs; the loop is flat over springs instead and adds each spring's
+ *   force to f_i and f_j in memory, in spring order. Every f_n then receives its
+ *   contributions in the order of the spring index (reactions from lower rows first,
+ *   then its own row), exactly as in the scalar loop.
+ * - The half kick (and the next step's drift) of the nodes is a pass of its own after
+ *   the springs (one branch per node, almost always taken the same way).
+ * - Each spring's vector d = x_j - x_i stays one vector (lanes x, y, z, 0) for the
+ *   force update; the four d are transposed to x, y, z vectors for r^2, and the four
+ *   32-byte spring records to k, l0, lcrit vectors.
+ *
+ * Bitwise the same as the scalar loop in sf_sim_step.c (block_springs), which keeps
+ * results independent of the CPU: every lane does the scalar operations in the scalar
+ * order: r^2 = (dx dx + dy dy) + dz dz, r = sqrt(r^2) (correctly rounded either way),
+ * g = (k (r - l0)) / r, candidate when r > lcrit, f_i += g d, f_j -= g d, then
+ * v += a f and the drift (sf__sim_drift_node). No FMA (-ffp-contract=off).
  */
 #include "sf_sim_internal.h"
 
@@ -30,8 +34,15 @@ int sf__sim_have_avx2(void)
     return __builtin_cpu_supports("avx2");
 }
 
-/* springs per chunk: its vectors (32 B each) stay in L1 between the passes */
-#define CHUNK 64
+#define AVX2 __attribute__((target("avx2"), always_inline)) static inline
+
+/* f_a += gd; f_j -= gd unless j is another block's node (its owner adds it) */
+AVX2 void add_pair(double *restrict f, uint32_t a, uint32_t j, uint32_t hi, __m256d gd)
+{
+    double *fa = f + 4 * (size_t)a, *fj = f + 4 * (size_t)j;
+    _mm256_store_pd(fa, _mm256_add_pd(_mm256_load_pd(fa), gd));
+    if (j < hi) _mm256_store_pd(fj, _mm256_sub_pd(_mm256_load_pd(fj), gd));
+}
 
 __attribute__((target("avx2"))) uint32_t sf__sim_rows_avx2(sf_sim_t *s, sf__block *B,
                                                           uint32_t *cand, double hkick,
@@ -46,86 +57,77 @@ __attribute__((target("avx2"))) uint32_t sf__sim_rows_avx2(sf_sim_t *s, sf__bloc
     double *restrict v = s->v;
     const double *restrict im = s->inv_m;
     const sf__spring *restrict sp = s->sp;
-    const uint32_t *restrict row = s->row;
     const uint32_t *restrict si = s->si;
     const double dt = s->dt, xl = s->x_limit;
-    const uint32_t lo = B->lo, hi = B->hi, qend = row[hi];
-    const __m256d zero = _mm256_setzero_pd();
-    __m256d dbuf[CHUNK];
-    double gbuf[CHUNK] __attribute__((aligned(32)));
-    uint32_t nc = 0;
+    const uint32_t lo = B->lo, hi = B->hi, qend = s->row[hi];
+    uint32_t nc = 0, q = s->row[lo];
     int bad = 0;
-    uint32_t q = row[lo];
-    if (q < qend) do {
-        const uint32_t q1 = qend - q > CHUNK ? q + CHUNK : qend, n = q1 - q;
-        /* A: spring vectors and squared lengths */
-        uint32_t k;
-        for (k = 0; k < n; k++) {
-            const uint32_t a = si[q + k], j = sp[q + k].j;
-            const __m256d d = _mm256_sub_pd(_mm256_maskload_pd(x + 3 * (size_t)j, xyz),
-                                            _mm256_maskload_pd(x + 3 * (size_t)a, xyz));
-            const __m256d hh = _mm256_hadd_pd(_mm256_mul_pd(d, d), _mm256_mul_pd(d, d));
-            gbuf[k] = _mm_cvtsd_f64(_mm256_castpd256_pd128(hh)) +
-                      _mm_cvtsd_f64(_mm256_extractf128_pd(hh, 1));
-            dbuf[k] = d;
+    for (; q + 4 <= qend; q += 4) {
+        const sf__spring *p = sp + q;
+        const uint32_t a0 = si[q], a1 = si[q + 1], a2 = si[q + 2], a3 = si[q + 3];
+        const uint32_t j0 = p[0].j, j1 = p[1].j, j2 = p[2].j, j3 = p[3].j;
+#define SF_D(a, j) _mm256_sub_pd(_mm256_maskload_pd(x + 3 * (size_t)(j), xyz), \
+                                 _mm256_maskload_pd(x + 3 * (size_t)(a), xyz))
+        const __m256d d0 = SF_D(a0, j0), d1 = SF_D(a1, j1), d2 = SF_D(a2, j2), d3 = SF_D(a3, j3);
+#undef SF_D
+        /* [x y z 0] per spring -> x, y, z of the four springs */
+        const __m256d t0 = _mm256_unpacklo_pd(d0, d1), t1 = _mm256_unpackhi_pd(d0, d1);
+        const __m256d t2 = _mm256_unpacklo_pd(d2, d3), t3 = _mm256_unpackhi_pd(d2, d3);
+        const __m256d dx = _mm256_permute2f128_pd(t0, t2, 0x20);
+        const __m256d dy = _mm256_permute2f128_pd(t1, t3, 0x20);
+        const __m256d dz = _mm256_permute2f128_pd(t0, t2, 0x31);
+        const __m256d r2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+                                         _mm256_mul_pd(dz, dz));
+        /* records [k l0 lcrit (j, ext)] -> k, l0, lcrit of the four springs */
+        const __m256d s0 = _mm256_loadu_pd(&p[0].k), s1 = _mm256_loadu_pd(&p[1].k);
+        const __m256d s2 = _mm256_loadu_pd(&p[2].k), s3 = _mm256_loadu_pd(&p[3].k);
+        const __m256d u01 = _mm256_unpacklo_pd(s0, s1), u23 = _mm256_unpacklo_pd(s2, s3);
+        const __m256d h01 = _mm256_unpackhi_pd(s0, s1), h23 = _mm256_unpackhi_pd(s2, s3);
+        const __m256d kk = _mm256_permute2f128_pd(u01, u23, 0x20);
+        const __m256d lc = _mm256_permute2f128_pd(u01, u23, 0x31);
+        const __m256d l0 = _mm256_permute2f128_pd(h01, h23, 0x20);
+        const __m256d r = _mm256_sqrt_pd(r2);
+        const __m256d g = _mm256_div_pd(_mm256_mul_pd(kk, _mm256_sub_pd(r, l0)), r);
+        const int brk = _mm256_movemask_pd(_mm256_cmp_pd(r, lc, _CMP_GT_OQ));
+        if (__builtin_expect(brk != 0, 0))
+            for (uint32_t e = 0; e < 4; e++)
+                if (brk >> e & 1) {
+                    cand[nc++] = q + e;
+                    if (predrift) sf__sim_defer_pair(defer, si[q + e], p[e].j, hi);
+                }
+        add_pair(f, a0, j0, hi, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0x00), d0));
+        add_pair(f, a1, j1, hi, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0x55), d1));
+        add_pair(f, a2, j2, hi, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0xaa), d2));
+        add_pair(f, a3, j3, hi, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0xff), d3));
+    }
+    for (; q < qend; q++) { /* the block's last springs, one at a time (same operations) */
+        const sf__spring *p = sp + q;
+        const uint32_t a = si[q], j = p->j;
+        const __m256d d = _mm256_sub_pd(_mm256_maskload_pd(x + 3 * (size_t)j, xyz),
+                                        _mm256_maskload_pd(x + 3 * (size_t)a, xyz));
+        const __m128d lo2 = _mm256_castpd256_pd128(d), hi2 = _mm256_extractf128_pd(d, 1);
+        const double ddx = _mm_cvtsd_f64(lo2), ddy = _mm_cvtsd_f64(_mm_unpackhi_pd(lo2, lo2));
+        const double ddz = _mm_cvtsd_f64(hi2);
+        const double r = _mm_cvtsd_f64(_mm_sqrt_pd(_mm_set_sd(ddx * ddx + ddy * ddy + ddz * ddz)));
+        const double g = p->k * (r - p->l0) / r;
+        if (__builtin_expect(r > p->lcrit, 0)) {
+            cand[nc++] = q;
+            if (predrift) sf__sim_defer_pair(defer, a, j, hi);
         }
-        /* B: r = sqrt(r2), g = k (r - l0) / r and the break test, four springs per
-         * vector (the divider does one vector as fast as one scalar) */
-        for (k = 0; k + 4 <= n; k += 4) {
-            const sf__spring *p = sp + q + k;
-            const __m256d s0 = _mm256_loadu_pd(&p[0].k), s1 = _mm256_loadu_pd(&p[1].k);
-            const __m256d s2 = _mm256_loadu_pd(&p[2].k), s3 = _mm256_loadu_pd(&p[3].k);
-            /* records [k l0 lcrit (j,ext)]: transpose to k, l0, lcrit vectors */
-            const __m256d u01 = _mm256_unpacklo_pd(s0, s1), u23 = _mm256_unpacklo_pd(s2, s3);
-            const __m256d h01 = _mm256_unpackhi_pd(s0, s1), h23 = _mm256_unpackhi_pd(s2, s3);
-            const __m256d kk = _mm256_permute2f128_pd(u01, u23, 0x20);
-            const __m256d lc = _mm256_permute2f128_pd(u01, u23, 0x31);
-            const __m256d l0 = _mm256_permute2f128_pd(h01, h23, 0x20);
-            const __m256d r = _mm256_sqrt_pd(_mm256_load_pd(gbuf + k));
-            _mm256_store_pd(gbuf + k, _mm256_div_pd(_mm256_mul_pd(kk, _mm256_sub_pd(r, l0)), r));
-            const int brk = _mm256_movemask_pd(_mm256_cmp_pd(r, lc, _CMP_GT_OQ));
-            if (__builtin_expect(brk != 0, 0))
-                for (int e = 0; e < 4; e++)
-                    if (brk >> e & 1) {
-                        cand[nc++] = q + k + (uint32_t)e;
-                        if (predrift) sf__sim_defer_pair(defer, si[q + k + e], p[e].j, hi);
-                    }
-        }
-        for (; k < n; k++) { /* the chunk's last springs, scalar (the same operations) */
-            const sf__spring *p = sp + q + k;
-            const double r = _mm_cvtsd_f64(_mm_sqrt_pd(_mm_set_sd(gbuf[k])));
-            gbuf[k] = p->k * (r - p->l0) / r;
-            if (__builtin_expect(r > p->lcrit, 0)) {
-                cand[nc++] = q + k;
-                if (predrift) sf__sim_defer_pair(defer, si[q + k], p->j, hi);
-            }
-        }
-        /* C: forces in spring order, added in memory: f_i gets its contributions in
-         * spring order (reactions from earlier rows, then its own row) as in the
-         * scalar loop, with no branch at row ends (mispredicted every few springs) */
-        for (k = 0; k < n; k++) {
-            const uint32_t a = si[q + k], j = sp[q + k].j;
-            const __m256d gd = _mm256_mul_pd(_mm256_set1_pd(gbuf[k]), dbuf[k]);
-            _mm256_store_pd(f + 4 * (size_t)a, _mm256_add_pd(_mm256_load_pd(f + 4 * (size_t)a), gd));
-            if (j < hi)
-                _mm256_store_pd(f + 4 * (size_t)j,
-                                _mm256_sub_pd(_mm256_load_pd(f + 4 * (size_t)j), gd));
-        }
-        q = q1;
-    } while (q < qend);
-    /* the nodes' forces are complete: fused half kick (and next drift), scalar like
-     * the reference loop */
+        add_pair(f, a, j, hi, _mm256_mul_pd(_mm256_set1_pd(g), d));
+    }
+    /* the nodes' forces are complete: the fused half kick (and the next drift), scalar
+     * like the reference loop */
     if (hkick != 0.0)
         for (uint32_t i = lo; i < hi; i++) {
-            const double fx = f[4 * (size_t)i], fy = f[4 * (size_t)i + 1], fz = f[4 * (size_t)i + 2];
-            const double a = hkick * im[i];
-            double *vi = v + 3 * (size_t)i;
+            double *fi = f + 4 * (size_t)i, *vi = v + 3 * (size_t)i;
+            const double fx = fi[0], fy = fi[1], fz = fi[2], a = hkick * im[i];
             vi[0] += a * fx;
             vi[1] += a * fy;
             vi[2] += a * fz;
             if (predrift && !defer[i]) {
                 bad |= sf__sim_drift_node(x + 3 * (size_t)i, vi, fx, fy, fz, a, dt, xl);
-                _mm256_store_pd(f + 4 * (size_t)i, zero); /* used up */
+                _mm256_store_pd(fi, _mm256_setzero_pd()); /* used up */
             }
         }
     B->pre_bad = (uint32_t)bad;
