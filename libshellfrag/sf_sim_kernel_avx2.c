@@ -23,6 +23,8 @@
  * g = (k (r - l0)) / r, candidate when r > lcrit, f_i += g d, f_j -= g d, then
  * v += a f and the drift (sf__sim_drift_node). No FMA (-ffp-contract=off).
  */
+#include <string.h>
+
 #include "sf_sim_internal.h"
 
 #if defined(__x86_64__) && defined(__GNUC__)
@@ -44,6 +46,86 @@ AVX2 void add_pair(double *restrict f, uint32_t a, uint32_t j, uint32_t hi, __m2
     if (j < hi) _mm256_store_pd(fj, _mm256_sub_pd(_mm256_load_pd(fj), gd));
 }
 
+/* The scalar half kick (and drift) of node i, as in the reference loop. */
+AVX2 int kick_node(sf_sim_t *s, uint32_t i, double hkick, int predrift)
+{
+    double *fi = s->f + 4 * (size_t)i, *vi = s->v + 3 * (size_t)i;
+    const double fx = fi[0], fy = fi[1], fz = fi[2], a = hkick * s->inv_m[i];
+    vi[0] += a * fx;
+    vi[1] += a * fy;
+    vi[2] += a * fz;
+    if (!predrift || s->defer[i]) return 0;
+    _mm256_store_pd(fi, _mm256_setzero_pd()); /* used up */
+    return sf__sim_drift_node(s->x + 3 * (size_t)i, vi, fx, fy, fz, a, s->dt, s->x_limit);
+}
+
+/* Half kick v += a f (a = hkick / m) of nodes [lo, hi) and, with predrift, the next
+ * step's v += a f, x += dt v of the nodes without a defer flag; returns nonzero if a
+ * drifted node diverged. Four nodes at a time: their 12 coordinates are three vectors
+ * of the [n][3] arrays, their forces are rearranged from [n][4] to match; each lane
+ * does the scalar operations of kick_node. */
+AVX2 int kick_nodes(sf_sim_t *s, uint32_t lo, uint32_t hi, double hkick, int predrift)
+{
+    double *restrict x = s->x, *restrict v = s->v, *restrict f = s->f;
+    const double *restrict im = s->inv_m;
+    const uint8_t *restrict defer = s->defer;
+    const __m256d hk = _mm256_set1_pd(hkick), dt = _mm256_set1_pd(s->dt);
+    const __m256d xl = _mm256_set1_pd(s->x_limit), sign = _mm256_set1_pd(-0.0);
+    const __m256d zero = _mm256_setzero_pd();
+    int bad = 0;
+    uint32_t i = lo;
+    for (; i < hi && (i & 3); i++) bad |= kick_node(s, i, hkick, predrift);
+    for (; i + 4 <= hi; i += 4) {
+        uint32_t fl;
+        memcpy(&fl, defer + i, 4);
+        if (predrift && fl) {
+            for (uint32_t e = 0; e < 4; e++) bad |= kick_node(s, i + e, hkick, predrift);
+            continue;
+        }
+        double *fp = f + 4 * (size_t)i, *vp = v + 3 * (size_t)i, *xp = x + 3 * (size_t)i;
+        const __m256d f0 = _mm256_load_pd(fp), f1 = _mm256_load_pd(fp + 4);
+        const __m256d f2 = _mm256_load_pd(fp + 8), f3 = _mm256_load_pd(fp + 12);
+        /* [x0 y0 z0 x1] [y1 z1 x2 y2] [z2 x3 y3 z3] */
+        const __m256d fa = _mm256_blend_pd(f0, _mm256_permute4x64_pd(f1, 0x00), 0x8);
+        const __m256d fb = _mm256_blend_pd(_mm256_permute4x64_pd(f1, 0x09),
+                                           _mm256_permute4x64_pd(f2, 0x40), 0xc);
+        const __m256d fc = _mm256_blend_pd(_mm256_permute4x64_pd(f3, 0x90),
+                                           _mm256_permute4x64_pd(f2, 0x02), 0x1);
+        const __m256d am = _mm256_mul_pd(hk, _mm256_loadu_pd(im + i));
+        const __m256d aa = _mm256_permute4x64_pd(am, 0x40), ab = _mm256_permute4x64_pd(am, 0xa5);
+        const __m256d ac = _mm256_permute4x64_pd(am, 0xfe);
+        __m256d va = _mm256_add_pd(_mm256_loadu_pd(vp), _mm256_mul_pd(aa, fa));
+        __m256d vb = _mm256_add_pd(_mm256_loadu_pd(vp + 4), _mm256_mul_pd(ab, fb));
+        __m256d vc = _mm256_add_pd(_mm256_loadu_pd(vp + 8), _mm256_mul_pd(ac, fc));
+        if (predrift) {
+            va = _mm256_add_pd(va, _mm256_mul_pd(aa, fa));
+            vb = _mm256_add_pd(vb, _mm256_mul_pd(ab, fb));
+            vc = _mm256_add_pd(vc, _mm256_mul_pd(ac, fc));
+            const __m256d xa = _mm256_add_pd(_mm256_loadu_pd(xp), _mm256_mul_pd(dt, va));
+            const __m256d xb = _mm256_add_pd(_mm256_loadu_pd(xp + 4), _mm256_mul_pd(dt, vb));
+            const __m256d xc = _mm256_add_pd(_mm256_loadu_pd(xp + 8), _mm256_mul_pd(dt, vc));
+            _mm256_storeu_pd(xp, xa);
+            _mm256_storeu_pd(xp + 4, xb);
+            _mm256_storeu_pd(xp + 8, xc);
+            /* |x| <= x_limit, false for NaN as in sf__sim_drift_node */
+            const __m256d ok = _mm256_and_pd(
+                _mm256_and_pd(_mm256_cmp_pd(_mm256_andnot_pd(sign, xa), xl, _CMP_LE_OQ),
+                              _mm256_cmp_pd(_mm256_andnot_pd(sign, xb), xl, _CMP_LE_OQ)),
+                _mm256_cmp_pd(_mm256_andnot_pd(sign, xc), xl, _CMP_LE_OQ));
+            bad |= _mm256_movemask_pd(ok) != 0xf;
+            _mm256_store_pd(fp, zero);
+            _mm256_store_pd(fp + 4, zero);
+            _mm256_store_pd(fp + 8, zero);
+            _mm256_store_pd(fp + 12, zero);
+        }
+        _mm256_storeu_pd(vp, va);
+        _mm256_storeu_pd(vp + 4, vb);
+        _mm256_storeu_pd(vp + 8, vc);
+    }
+    for (; i < hi; i++) bad |= kick_node(s, i, hkick, predrift);
+    return bad;
+}
+
 __attribute__((target("avx2"))) uint32_t sf__sim_rows_avx2(sf_sim_t *s, sf__block *B,
                                                           uint32_t *cand, double hkick,
                                                           int predrift)
@@ -54,11 +136,8 @@ __attribute__((target("avx2"))) uint32_t sf__sim_rows_avx2(sf_sim_t *s, sf__bloc
      * another thread) is neither read nor used */
     const __m256i xyz = _mm256_set_epi64x(0, -1, -1, -1);
     double *restrict f = s->f;
-    double *restrict v = s->v;
-    const double *restrict im = s->inv_m;
     const sf__spring *restrict sp = s->sp;
     const uint32_t *restrict si = s->si;
-    const double dt = s->dt, xl = s->x_limit;
     const uint32_t lo = B->lo, hi = B->hi, qend = s->row[hi];
     uint32_t nc = 0, q = s->row[lo];
     int bad = 0;
@@ -116,20 +195,8 @@ __attribute__((target("avx2"))) uint32_t sf__sim_rows_avx2(sf_sim_t *s, sf__bloc
         }
         add_pair(f, a, j, hi, _mm256_mul_pd(_mm256_set1_pd(g), d));
     }
-    /* the nodes' forces are complete: the fused half kick (and the next drift), scalar
-     * like the reference loop */
-    if (hkick != 0.0)
-        for (uint32_t i = lo; i < hi; i++) {
-            double *fi = f + 4 * (size_t)i, *vi = v + 3 * (size_t)i;
-            const double fx = fi[0], fy = fi[1], fz = fi[2], a = hkick * im[i];
-            vi[0] += a * fx;
-            vi[1] += a * fy;
-            vi[2] += a * fz;
-            if (predrift && !defer[i]) {
-                bad |= sf__sim_drift_node(x + 3 * (size_t)i, vi, fx, fy, fz, a, dt, xl);
-                _mm256_store_pd(fi, _mm256_setzero_pd()); /* used up */
-            }
-        }
+    /* the nodes' forces are complete: the fused half kick (and the next drift) */
+    if (hkick != 0.0) bad = kick_nodes(s, lo, hi, hkick, predrift);
     B->pre_bad = (uint32_t)bad;
     return nc;
 }
