@@ -62,10 +62,10 @@ static uint64_t config_hash(const sf_sweep_options *o, const sf_sim_options *sim
     h = hash_u64(h, o->n_nodes);
     h = hash_f64(h, o->radius);
     h = hash_u64(h, o->base_seed);
-    /* the mesh placement only when not the default: result files written before these
-     * fields existed (always the default mesh) keep their hash */
-    if (o->placement != sweep_defaults.placement ||
-        o->min_dist_frac != sweep_defaults.min_dist_frac) {
+    /* the mesh placement only when it is not the mesh of 0.1.0 (minimum distance 0.5,
+     * then the only one): result files written before these fields existed keep their
+     * hash, whatever the default placement is now */
+    if (o->placement != SF_PLACEMENT_MINDIST || o->min_dist_frac != 0.5) {
         h = hash_u64(h, (uint64_t)(uint32_t)o->placement);
         h = hash_f64(h, o->placement == SF_PLACEMENT_MINDIST ? o->min_dist_frac : 0.0);
     }

@@ -28,31 +28,41 @@ import shellfrag
 
 T_BREATH = 2 * math.pi / math.sqrt(2.0)  # breathing period, R = E = rho = h = 1
 
-# Model configurations (sf-sweep flags). "default" is the library's default model.
+# Model configurations (sf-sweep flags). The option study varies one option at a time
+# around the 0.1.0 defaults (uniform cross-section, Voronoi masses, spring dashpots
+# zeta = 0.5, common eps_c = 0.02, quiet-time stop) on a minimum-distance 0.5 mesh, given
+# explicitly so that the study does not change with later defaults. "chosen" is the
+# configuration the study picked, which is now the library default (no flags).
+BASE = ["--placement", "mindist:0.5"]
 CONFIGS = {
-    "default": [],
-    "literal": ["--cross-section", "voronoi", "--zeta", "0"],
-    "literal_damped": ["--cross-section", "voronoi"],
-    "undamped": ["--zeta", "0"],
-    "global_damping": ["--zeta", "0", "--gamma", "0.05"],
-    "weibull5": ["--thresholds", "weibull:5"],
-    "uniform_band05": ["--thresholds", "uniform:0.5"],
-    "barycentric": ["--mass", "barycentric"],
+    "chosen": [],
+    "baseline": BASE,
+    "literal": BASE + ["--cross-section", "voronoi", "--zeta", "0"],
+    "literal_damped": BASE + ["--cross-section", "voronoi"],
+    "undamped": BASE + ["--zeta", "0"],
+    "global_damping": BASE + ["--zeta", "0", "--gamma", "0.05"],
+    "weibull5": BASE + ["--thresholds", "weibull:5"],
+    "uniform_band05": BASE + ["--thresholds", "uniform:0.5"],
+    "barycentric": BASE + ["--mass", "barycentric"],
     # D = 1e-3 E h^3 / (12 (1 - nu^2)) = 9e-5 E h R^2, the model exploration's D = 1e-4
     # (the full D of h = R would be a thick shell and cut the stable dt 50-fold)
-    "bending": ["--bending", "--bend-scale", "0.001"],
-    "bending_combined": ["--bending", "--bend-scale", "0.001", "--theta-c", "0.1"],
+    "bending": BASE + ["--bending", "--bend-scale", "0.001"],
+    "bending_combined": BASE + ["--bending", "--bend-scale", "0.001", "--theta-c", "0.1"],
     "poisson": ["--placement", "uniform"],
     "mindist07": ["--placement", "mindist:0.7"],
-    "small_dt": ["--dt-safety", "0.07"],
-    "long_run": ["--t-max", "%.6g" % (20 * T_BREATH)],
-    "most_strained": ["--break", "max"],
-    "mode_all": ["--mode", "all"],
-    "mode_intact": ["--mode", "intact"],
-    "mode_pulse": ["--mode", "pulse:%.6g" % (0.5 * T_BREATH)],
-    "intact_literal": ["--mode", "intact", "--cross-section", "voronoi"],
-    "intact_undamped": ["--mode", "intact", "--zeta", "0"],
-    "intact_weibull5": ["--mode", "intact", "--thresholds", "weibull:5"],
+    "mindist03": ["--placement", "mindist:0.3"],
+    "mindist02": ["--placement", "mindist:0.2"],
+    "small_dt": BASE + ["--dt-safety", "0.07"],
+    "long_run": BASE + ["--t-max", "%.6g" % (20 * T_BREATH)],
+    "most_strained": BASE + ["--break", "max"],
+    "mode_all": BASE + ["--mode", "all"],
+    "mode_intact": BASE + ["--mode", "intact"],
+    "mode_pulse": BASE + ["--mode", "pulse:%.6g" % (0.5 * T_BREATH)],
+    "intact_literal": BASE + ["--mode", "intact", "--cross-section", "voronoi"],
+    "intact_undamped": BASE + ["--mode", "intact", "--zeta", "0"],
+    "intact_weibull5": BASE + ["--mode", "intact", "--thresholds", "weibull:5"],
+    "intact_poisson": ["--mode", "intact", "--placement", "uniform"],
+    "intact_mindist03": ["--mode", "intact", "--placement", "mindist:0.3"],
 }
 # Run settings shared by every study: a 4x larger step than the library default (checked
 # by the "small_dt" study), ten breathing periods at most, quiet for three.
@@ -60,13 +70,19 @@ COMMON = ["--dt-safety", "0.3", "--t-max", "%.6g" % (10 * T_BREATH),
           "--quiet-time", "%.6g" % (3 * T_BREATH), "--bootstrap", "100"]
 IMPACT_VALUES = "0.025:0.16:16:log"
 PRESSURE_VALUES = "0.004:0.04:16:log"
+# paper and finite-size stages: finer grids (E0 steps of 15 %) over the transitions found
+# by the option study (v_c ~ 0.045, P_c ~ 0.0075 at N = 3000)
+FINE_VALUES = {"impact": "0.03:0.12:20:log", "pressure": "0.005:0.03:20:log"}
+SIZE_VALUES_50K = {"impact": "0.032:0.1:12:log", "pressure": "0.0055:0.02:12:log"}
 
 OPTION_STUDIES = ([("impact", c) for c in (
-    "default", "literal", "literal_damped", "undamped", "global_damping", "weibull5",
+    "baseline", "literal", "literal_damped", "undamped", "global_damping", "weibull5",
     "uniform_band05", "barycentric", "bending", "bending_combined", "poisson", "mindist07",
+    "mindist03", "mindist02",
     "small_dt", "long_run", "most_strained")] +
     [("pressure", c) for c in ("mode_all", "mode_intact", "mode_pulse", "intact_literal",
-                               "intact_undamped", "intact_weibull5")])
+                               "intact_undamped", "intact_weibull5", "intact_poisson",
+                               "intact_mindist03")])
 
 
 def studies(stage, reduced, paper_config):
@@ -76,39 +92,45 @@ def studies(stage, reduced, paper_config):
         n, r = (2000, 4) if reduced else (3000, 8)
         out += [("%s_%s_N%d" % (ld, c, n), ld, c, n, r, None) for ld, c in OPTION_STUDIES]
     if stage in ("paper", "all"):
-        n, r = (10000, 4) if reduced else (23000, 10)
+        n, r = (10000, 4) if reduced else (23000, 6)
         for ld, c in paper_config:
-            out.append(("%s_%s_N%d" % (ld, c, n), ld, c, n, r, None))
+            out.append(("%s_%s_N%d" % (ld, c, n), ld, c, n, r, FINE_VALUES[ld]))
     if stage in ("size", "all"):
-        sizes = (2000, 5000, 10000) if reduced else (5000, 10000, 23000, 50000)
+        sizes = (2000, 5000) if reduced else (5000, 10000, 50000)
         for n in sizes:
-            r = 4 if reduced else (10 if n <= 10000 else 4 if n <= 23000 else 3)
+            r = 4 if reduced else (8 if n <= 10000 else 2)
             for ld, c in paper_config:
+                values = SIZE_VALUES_50K[ld] if n > 23000 else FINE_VALUES[ld]
                 name = "%s_%s_N%d" % (ld, c, n)
                 if name not in [s[0] for s in out]:
-                    out.append((name, ld, c, n, r, None))
+                    out.append((name, ld, c, n, r, values))
     return out
 
 
 # The configurations chosen by the options stage (see docs/reproduction.md).
-PAPER_CONFIG = [("impact", "default"), ("pressure", "mode_intact")]
+PAPER_CONFIG = [("impact", "mindist03"), ("pressure", "intact_mindist03")]
 
 
 def run_study(s, data, bindir):
     name, load, config, n, r, values = s
     out = os.path.join(data, name)
-    cmd = [os.path.join(bindir, "sf-sweep"), "--load", load,
-           "--values", values or (IMPACT_VALUES if load == "impact" else PRESSURE_VALUES),
+    values = values or (IMPACT_VALUES if load == "impact" else PRESSURE_VALUES)
+    cmd = [os.path.join(bindir, "sf-sweep"), "--load", load, "--values", values,
            "--realizations", str(r), "--nodes", str(n), "--seed", "1", "--workers", "2",
            "--out", out] + COMMON + CONFIGS[config]
     t0 = time.time()
     p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    lines = p.stdout.strip().splitlines()
     if p.returncode != 0:
         sys.stderr.write(p.stderr[-2000:])
-        raise SystemExit("study %s failed: %s" % (name, " ".join(cmd)))
-    summary = json.loads(p.stdout.strip().splitlines()[-1])
+        if p.returncode != 1 or not lines:  # 1: some jobs failed; the rest is analysed
+            raise SystemExit("study %s failed: %s" % (name, " ".join(cmd)))
+    summary = json.loads(lines[-1])
+    # jobs that failed (e.g. diverged: pressure mode ALL after break-up) are reported
+    summary["failed_reasons"] = sorted({ln.split(": ", 3)[-1][:160] for ln in p.stderr.splitlines()
+                                        if ln.startswith("sf-sweep: job")})[:5]
     summary.update(study=name, config=config, flags=CONFIGS[config], command=" ".join(
-        ["sf-sweep"] + cmd[1:]), realizations=r)
+        ["sf-sweep"] + cmd[1:]), realizations=r, values_spec=values)
     with open(os.path.join(out, "summary.json"), "w") as f:
         json.dump(summary, f)
     print("%-32s %4d jobs ran in %6.0f s" % (name, summary["ran"], time.time() - t0), file=sys.stderr)
@@ -156,6 +178,32 @@ def tau_fits(out, n_nodes, xc, rows):
     return fits
 
 
+def collapse_normalisations(out, xc, rows, r):
+    """delta of the collapse F(m) <M>^delta vs m/<M> above x_c (as sf-sweep does) for two
+    normalisations of F: fragments per shell per unit mass (sf-sweep's; mass conservation
+    makes delta = 2 for it, see docs/reproduction.md) and the probability density (F
+    divided by the fragments per shell in the histogram)."""
+    fm = read_csv(os.path.join(out, "fm.csv"))
+    curves_n, curves_p, mavg = [], [], []
+    for row in rows:
+        if xc is None or row["control"] <= xc or row["mavg"] <= 0:
+            continue
+        pts = [b for b in fm if b["control"] == row["control"] and b["count"] > 0]
+        if len(pts) < 3:
+            continue
+        per_shell = sum(b["count"] for b in pts) / r
+        curves_n.append(([b["center"] for b in pts], [b["density"] for b in pts]))
+        curves_p.append(([b["center"] for b in pts], [b["density"] / per_shell for b in pts]))
+        mavg.append(row["mavg"])
+    if len(mavg) < 2:
+        return None, None
+    try:
+        return (shellfrag.stats.fit_collapse(curves_n, mavg)["delta"],
+                shellfrag.stats.fit_collapse(curves_p, mavg)["delta"])
+    except shellfrag.ShellfragError:
+        return None, None
+
+
 def analyse(data, name):
     out = os.path.join(data, name)
     with open(os.path.join(out, "summary.json")) as f:
@@ -170,6 +218,7 @@ def analyse(data, name):
     near = [t for t in s["tau_fits"] if t["x"] <= 2.0]
     s["tau"] = sum(t["tau"] for t in near) / len(near) if near else None
     s["tau_ls"] = sum(t["tau_ls"] for t in near) / len(near) if near else None
+    s["delta_number"], s["delta_prob"] = collapse_normalisations(out, xc, rows, s["realizations"])
     # abruptness: the largest step of <M_max/M_tot> between neighbouring values
     s["max_step"] = max((a["mmax"] - b["mmax"] for a, b in zip(rows, rows[1:])), default=0)
     s["mavg_peak"] = max(rows, key=lambda r: r["mavg"])["control"]
@@ -191,16 +240,19 @@ def report(data):
     with open(os.path.join(data, "study.json"), "w") as f:
         json.dump(results, f, indent=1)
     lines = ["| study | N | R | x_c | x50 | width | max step | alpha_mmax | beta_mmax | "
-             "gamma_mavg | delta | tau cut-off MLE | tau LS 3..100 | fits |", "|" + "---|" * 14]
+             "gamma_mavg | delta | delta (prob.) | tau cut-off MLE | tau LS 3..100 | fits | failed |",
+             "|" + "---|" * 16]
     for s in results:
         xc, xe = (s.get("E_c"), s.get("E_c_err")) if "E_c" in s else (s.get("P_c"), s.get("P_c_err"))
-        lines.append("| %s | %d | %d | %s | %s | %s | %.2f | %s | %s | %s | %s | %s | %s | %s/%s |" % (
+        lines.append("| %s | %d | %d | %s | %s | %s | %.2f | %s | %s | %s | %s | %s | %s | %s | %s/%s |" % (
             s["study"], s["nodes"], s["realizations"], fmt(xc, xe), fmt(s["x50"]),
             fmt(s.get("width"), p=2), s["max_step"], fmt(s.get("alpha_mmax"), s.get("alpha_mmax_err")),
             fmt(s.get("beta_mmax"), s.get("beta_mmax_err")),
             fmt(s.get("gamma_mavg"), s.get("gamma_mavg_err")),
-            fmt(s.get("delta_collapse"), s.get("delta_collapse_err")), fmt(s["tau"]), fmt(s["tau_ls"]),
-            s.get("critical_fit"), s.get("collapse_fit")))
+            fmt(s.get("delta_collapse"), s.get("delta_collapse_err")), fmt(s["delta_prob"]),
+            fmt(s["tau"]), fmt(s["tau_ls"]),
+            s.get("critical_fit"), s.get("collapse_fit")) +
+            (" %d of %d jobs failed |" % (s["failed"], s["jobs"]) if s.get("failed") else " |"))
     text = "\n".join(lines) + "\n"
     with open(os.path.join(data, "study.md"), "w") as f:
         f.write(text)
@@ -250,13 +302,14 @@ def figures(data, out, n):
     for load, config in PAPER_CONFIG:
         name = "%s_%s_N%d" % (load, config, n)
         with open(os.path.join(data, name, "summary.json")) as f:
-            r = json.load(f)["realizations"]
+            summary = json.load(f)
+        r = summary["realizations"]
         link = os.path.join(figdata, load)
         if os.path.islink(link):
             os.remove(link)
         os.symlink(os.path.join("..", name), link)
-        spec = IMPACT_VALUES if load == "impact" else PRESSURE_VALUES
-        loads[load] = {"values": shellfrag.sweep.parse_values(spec), "sim": sim_dict(COMMON + CONFIGS[config])}
+        loads[load] = {"values": shellfrag.sweep.parse_values(summary.get(
+            "values_spec", IMPACT_VALUES if load == "impact" else PRESSURE_VALUES)), "sim": sim_dict(COMMON + CONFIGS[config])}
     with open(os.path.join(figdata, "sweep.json"), "w") as f:
         json.dump({"nodes": n, "realizations": r, "sim": loads["impact"]["sim"], "loads": loads}, f, indent=1)
     gallery = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python")
