@@ -12,7 +12,7 @@ static const sf_mesh_options mesh_defaults = {
     .radius = 1.0,
     .placement = SF_PLACEMENT_MINDIST,
     .flags = 0,
-    .min_dist_frac = 0.5,
+    .min_dist_frac = 0.3, /* the reproduction study's choice (sf_mesh.h) */
     .point_tolerance = 1e-9,
 };
 

@@ -25,7 +25,7 @@ static const sf_sweep_options sweep_defaults = {
     .hist_base = 2.0,
     .placement = SF_PLACEMENT_MINDIST,
     .mesh_flags = 0,
-    .min_dist_frac = 0.5,
+    .min_dist_frac = 0.3, /* as sf_mesh_options */
 };
 
 int sf_sweep_options_default(sf_sweep_options *opts, size_t struct_size)

@@ -16,10 +16,14 @@ static sf_sim_options opts(void)
     return o;
 }
 
+/* The tests' step counts and loads were chosen on the minimum-distance 0.5 mesh (the
+ * default of 0.1.0): a finer minimum distance means a smaller dt, so fixed step counts
+ * would cover less time. The physics tested does not depend on the placement. */
 static sf_mesh_t *mesh_n(uint32_t n, uint64_t seed)
 {
     sf_mesh_options mo;
     SF_ASSERT_OK(SF_MESH_OPTIONS_DEFAULT(&mo));
+    mo.min_dist_frac = 0.5;
     mo.n_points = n;
     mo.seed = seed;
     sf_mesh_t *m = NULL;
@@ -771,6 +775,7 @@ START_TEST(pressure_all_runaway_is_an_error)
     sf_mesh_t *m = mesh_n(300, 1);
     sf_sim_options o = opts();
     o.p0 = 0.04;
+    o.pressure_mode = SF_PRESSURE_ALL; /* not the default */
     o.stop_rule = SF_STOP_TMAX;
     o.t_max = 20;
     sf_sim_t *s = NULL;

@@ -187,14 +187,14 @@ END_TEST
 
 /* The mesh placement is part of the configuration: Poisson points (shorter shortest
  * springs, so a smaller stable dt) run more steps to the same t_max than the default
- * minimum-distance mesh; the default placement keeps the hash of a sweep that never set
- * it, and a caller built against the 0.1.0 layout (48 bytes) gets the defaults. */
+ * minimum-distance mesh; every placement has its own hash, and a caller built against
+ * the 0.1.0 layout (48 bytes) gets the defaults. */
 START_TEST(mesh_placement)
 {
     sf_sweep_options o;
     SF_ASSERT_OK(SF_SWEEP_OPTIONS_DEFAULT(&o));
     ck_assert_int_eq(o.placement, SF_PLACEMENT_MINDIST);
-    ck_assert_double_eq(o.min_dist_frac, 0.5);
+    ck_assert_double_eq(o.min_dist_frac, 0.3);
     o.n_nodes = 200;
     o.n_realizations = 1;
     sf_sim_options so;
@@ -214,7 +214,7 @@ START_TEST(mesh_placement)
     op.placement = SF_PLACEMENT_UNIFORM;
     SF_ASSERT_OK(sf_sweep_create(&poisson, &op, &so, &v, 1));
     sf_sweep_options ow = o;
-    ow.min_dist_frac = 0.7;
+    ow.min_dist_frac = 0.5; /* the 0.1.0 mesh */
     SF_ASSERT_OK(sf_sweep_create(&wide, &ow, &so, &v, 1));
     ck_assert_uint_ne(sf_sweep_hash(poisson), sf_sweep_hash(def));
     ck_assert_uint_ne(sf_sweep_hash(wide), sf_sweep_hash(def));
@@ -524,9 +524,9 @@ START_TEST(real_job_conserves_mass)
         if (i) ck_assert(m[i] <= m[i - 1]); /* decreasing mass */
     }
     ck_assert_uint_eq(nodes, o.n_nodes);
-    /* node masses rho h A_i: the Voronoi cells tile the hull, a little smaller than the
-     * sphere (relative deficit ~ 1/N) */
-    ck_assert(total < 4 * M_PI && total > 4 * M_PI * (1 - 10.0 / o.n_nodes));
+    /* node masses rho h A_i with the spherical Voronoi areas A_i, which tile the sphere:
+     * the fragments' masses add up to 4 pi R^2 (R = rho = h = 1) */
+    ck_assert_msg(fabs(total - 4 * M_PI) < 1e-9 * 4 * M_PI, "fragment masses %.15g, need 4 pi", total);
     sf_sweep_record rec = {.struct_size = sizeof rec};
     SF_ASSERT_OK(sf_sweep_result_info(back, &rec));
     ck_assert_uint_gt(rec.steps, 0);

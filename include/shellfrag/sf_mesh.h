@@ -45,7 +45,10 @@ typedef struct sf_mesh_options {
                                and a ~20x smaller stable time step (physics notes 3.4) */
     uint32_t flags;       /**< 0 (reserved) */
     double min_dist_frac; /**< minimum distance / mean spacing for MINDIST, in (0, 0.8];
-                               default 0.5 */
+                               default 0.3 (0.5 in 0.1.0): of 0.2, 0.3, 0.5,
+                               0.7 and uniform points, 0.3 gave the paper's impact
+                               exponents alpha_mmax and gamma_mavg at the cost of 0.5
+                               (docs/reproduction.md) */
     double point_tolerance; /**< for sf_mesh_create_from_points(): accepted relative
                                  deviation of |x| from radius; default 1e-9 */
     /* since 0.1: append 8-byte fields here, never above; no implicit padding */

@@ -108,6 +108,11 @@ enum sf_stop_rule {
  * never settles (vibrations keep breaking springs until t_max), so spring dashpots
  * (zeta = 0.5) are on and the run stops after a quiet time without breaks. The literal
  * paper model is cross_section = VORONOI, zeta = 0, threshold_rule = COMMON.
+ * The reproduction study (docs/reproduction.md) kept these and changed two defaults
+ * after 0.1.0: pressure on intact triangles only (pressure_mode INTACT; ALL diverges
+ * once fragments separate) and, in sf_mesh_options, a minimum point distance of 0.3
+ * mean spacings (more tessellation disorder; it gave the paper's impact exponents
+ * alpha_mmax = 0.66 and gamma_mavg = 0.80 at N = 3000).
  */
 typedef struct sf_sim_options {
     uint32_t struct_size; /**< set by sf_sim_options_default(); do not touch */
@@ -132,7 +137,10 @@ typedef struct sf_sim_options {
     double gamma;           /**< global viscous damping -gamma m v, >= 0; default 0 */
     int32_t bending;        /**< 1: dihedral hinge on every edge with two triangles;
                                  default 0 (the paper's central-force network) */
-    int32_t pressure_mode;  /**< enum sf_pressure_mode; default ALL */
+    int32_t pressure_mode;  /**< enum sf_pressure_mode; default INTACT (ALL in
+                                 0.1.0): with ALL the triangles between separating
+                                 fragments keep being pushed and high-pressure runs
+                                 diverge (docs/reproduction.md) */
     double bend_scale;      /**< hinge stiffness factor on D = E h^3/(12 (1 - nu^2)),
                                  nu = 1/3, k_e = 3 D l^2/(A1 + A2); >= 0; default 1 */
     double theta_c;         /**< > 0: combined criterion (eps/eps_c)^2 + |dtheta|/theta_c

@@ -76,7 +76,7 @@ typedef struct sf_sweep_options {
                                   default SF_PLACEMENT_MINDIST (as sf_mesh_options) */
     uint32_t mesh_flags;     /**< 0 (reserved) */
     double min_dist_frac;    /**< MINDIST minimum distance / mean spacing, in (0, 0.8];
-                                  default 0.5 (as sf_mesh_options) */
+                                  default 0.3 (as sf_mesh_options) */
     /* since 0.1: append 8-byte fields here, never above; no implicit padding */
 } sf_sweep_options;
 

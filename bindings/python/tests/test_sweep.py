@@ -38,9 +38,9 @@ class TestSweep(unittest.TestCase):
             self.assertEqual(sw.hash, small().hash)
             self.assertNotEqual(sw.hash, small(base_seed=2).hash)
             # the mesh placement is part of the configuration, given by name
-            self.assertEqual(sw.hash, small(placement="mindist", min_dist_frac=0.5).hash)
+            self.assertEqual(sw.hash, small(placement="mindist", min_dist_frac=0.3).hash)
             self.assertNotEqual(sw.hash, small(placement="uniform").hash)
-            self.assertNotEqual(sw.hash, small(min_dist_frac=0.7).hash)
+            self.assertNotEqual(sw.hash, small(min_dist_frac=0.5).hash)
         with self.assertRaises(shellfrag.InvalidArgument):
             shellfrag.Sweep([0.1, 0.1])
         with self.assertRaises(ValueError):
