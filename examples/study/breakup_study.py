@@ -43,20 +43,27 @@ def main():
                            "fragments": r["n_fragments"]})
         md.append("| %.2f | %.4f ± %.4f | %.4f | %d |" % (p, r["tau"], r["tau_err"], r["tau_theory"],
                                                          r["n_fragments"]))
-    md += ["", "| r | alpha (library window) | local alpha per decade of R_g, small to large | "
-           "beta, S in 2..30 | beta, S in 100..1000 | tau |", "|---|---|---|---|---|---|"]
+    md += ["", "| r | alpha (library window) | alpha, top two decades of R_g | local alpha per "
+           "decade of R_g, small to large (R_g window) | beta, S in 2..30 | beta, S in 100..1000 "
+           "| tau |", "|---|---|---|---|---|---|---|"]
     for ratio in (1, 20, 1000):
         with shellfrag.Breakup(p=0.64, aspect_ratio=ratio, n_initial=a.n_initial, mode="stream",
                                seed=1) as b:
             r = b.run().results()
             mm = b.table("mean_mass")
         sl = local_slopes(mm["center"], mm["mean"])
+        # the large fragments (the crossover the paper discusses): the top two decades
+        # of R_g, as the gallery's Fig. 5
+        pts = [(x, y) for x, y in zip(mm["center"], mm["mean"]) if y == y and y > 0]
+        top = shellfrag.stats.fit_loglog([q[0] for q in pts], [q[1] for q in pts],
+                                         xmin=pts[-1][0] / 100.0)
         res["shape"].append({"r": ratio, "alpha": r["alpha_shape"], "alpha_err": r["alpha_shape_err"],
-                             "local": sl, "beta_small_s": r["beta_small_s"],
+                             "local": sl, "alpha_top2": top["slope"],
+                             "alpha_top2_err": top["slope_err"], "beta_small_s": r["beta_small_s"],
                              "beta_large_s": r["beta_large_s"], "tau": r["tau"]})
         picks = sl[::max(1, len(sl) // 6)] + sl[-1:] if sl else []
-        md.append("| %g | %.3f ± %.3f | %s | %s | %s | %.3f |" % (
-            ratio, r["alpha_shape"], r["alpha_shape_err"],
+        md.append("| %g | %.3f ± %.3f | %.3f ± %.3f | %s | %s | %s | %.3f |" % (
+            ratio, r["alpha_shape"], r["alpha_shape_err"], top["slope"], top["slope_err"],
             ", ".join("%.2f (%.2g-%.2g)" % (s, lo, hi) for lo, hi, s in picks),
             "%.2f" % r["beta_small_s"] if r["beta_small_s"] == r["beta_small_s"] else "-",
             "%.2f" % r["beta_large_s"] if r["beta_large_s"] == r["beta_large_s"] else "-", r["tau"]))
