@@ -92,13 +92,13 @@ def studies(stage, reduced, paper_config):
         n, r = (2000, 4) if reduced else (3000, 8)
         out += [("%s_%s_N%d" % (ld, c, n), ld, c, n, r, None) for ld, c in OPTION_STUDIES]
     if stage in ("paper", "all"):
-        n, r = (10000, 4) if reduced else (23000, 6)
+        n, r = (10000, 4) if reduced else (23000, 4)
         for ld, c in paper_config:
             out.append(("%s_%s_N%d" % (ld, c, n), ld, c, n, r, FINE_VALUES[ld]))
     if stage in ("size", "all"):
         sizes = (2000, 5000) if reduced else (5000, 10000, 50000)
         for n in sizes:
-            r = 4 if reduced else (8 if n <= 10000 else 2)
+            r = 4 if reduced else (6 if n <= 10000 else 2)
             for ld, c in paper_config:
                 values = SIZE_VALUES_50K[ld] if n > 23000 else FINE_VALUES[ld]
                 name = "%s_%s_N%d" % (ld, c, n)
@@ -208,6 +208,10 @@ def analyse(data, name):
     out = os.path.join(data, name)
     with open(os.path.join(out, "summary.json")) as f:
         s = json.load(f)
+    # the directory name is the study's (name = load_config_N<n>)
+    s["study"] = name
+    s["config"] = name[len(s["load"]) + 1:name.rindex("_N")]
+    s["flags"] = CONFIGS.get(s["config"], s.get("flags"))
     rows = read_csv(os.path.join(out, "order_parameters.csv"))
     reals = read_csv(os.path.join(out, "realizations.csv"))
     xc = s.get("E_c", s.get("P_c"))
