@@ -231,10 +231,10 @@ def analyse(data, name):
     return s
 
 
-def fmt(v, e=None, p=3):
+def fmt(v, e=None, p=2):
     if v is None:
         return "-"
-    return ("%.*g" % (p, v)) + ("" if e is None else " ± %.*g" % (2, e))
+    return ("%.*f" % (p, v)) + ("" if e is None else " ± %.*f" % (p, e))
 
 
 def report(data):
@@ -243,20 +243,19 @@ def report(data):
         results.append(analyse(data, os.path.basename(os.path.dirname(path))))
     with open(os.path.join(data, "study.json"), "w") as f:
         json.dump(results, f, indent=1)
-    lines = ["| study | N | R | x_c | x50 | width | max step | alpha_mmax | beta_mmax | "
-             "gamma_mavg | delta | delta (prob.) | tau cut-off MLE | tau LS 3..100 | fits | failed |",
-             "|" + "---|" * 16]
+    lines = ["| study | flags (beyond the common ones) | N | R | x_c (E_c or P_c) | largest step of "
+             "<M_max/M_tot> | alpha_mmax | beta_mmax | gamma_mavg | delta_collapse | tau (LS, 3-100 "
+             "nodes) | tau (cut-off MLE) | failed jobs |", "|" + "---|" * 13]
     for s in results:
         xc, xe = (s.get("E_c"), s.get("E_c_err")) if "E_c" in s else (s.get("P_c"), s.get("P_c_err"))
-        lines.append("| %s | %d | %d | %s | %s | %s | %.2f | %s | %s | %s | %s | %s | %s | %s | %s/%s |" % (
-            s["study"], s["nodes"], s["realizations"], fmt(xc, xe), fmt(s["x50"]),
-            fmt(s.get("width"), p=2), s["max_step"], fmt(s.get("alpha_mmax"), s.get("alpha_mmax_err")),
+        lines.append("| %s | `%s` | %d | %d | %s | %.2f | %s | %s | %s | %s | %s | %s | %s |" % (
+            s["study"], " ".join(s["flags"]) or "(library defaults)", s["nodes"], s["realizations"],
+            "%.4f ± %.4f" % (xc, xe) if xc is not None else "- (%s)" % s.get("critical_fit"),
+            s["max_step"], fmt(s.get("alpha_mmax"), s.get("alpha_mmax_err")),
             fmt(s.get("beta_mmax"), s.get("beta_mmax_err")),
             fmt(s.get("gamma_mavg"), s.get("gamma_mavg_err")),
-            fmt(s.get("delta_collapse"), s.get("delta_collapse_err")), fmt(s["delta_prob"]),
-            fmt(s["tau"]), fmt(s["tau_ls"]),
-            s.get("critical_fit"), s.get("collapse_fit")) +
-            (" %d of %d jobs failed |" % (s["failed"], s["jobs"]) if s.get("failed") else " |"))
+            fmt(s.get("delta_collapse"), s.get("delta_collapse_err")), fmt(s["tau_ls"]), fmt(s["tau"]),
+            "%d of %d" % (s["failed"], s["jobs"]) if s.get("failed") else "0"))
     text = "\n".join(lines) + "\n"
     with open(os.path.join(data, "study.md"), "w") as f:
         f.write(text)
