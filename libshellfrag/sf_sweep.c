@@ -55,6 +55,12 @@ static uint64_t config_hash(const sf_sweep_options *o, const sf_sim_options *sim
     c.seed = 0;
     if (o->load == SF_SWEEP_IMPACT) c.v0 = 0;
     else c.p0 = 0;
+    /* where a pressure acts does not matter when there is none: hashed as in 0.1.0
+     * (whose default was ALL), so impact results keep their hash across that default */
+    if (o->load == SF_SWEEP_IMPACT && c.p0 == 0) {
+        c.pressure_mode = SF_PRESSURE_ALL;
+        c.pulse_duration = 0;
+    }
     static const char tag[] = "libshellfrag sweep configuration 1";
     uint64_t h = sf__fnv1a64(SF__FNV1A64_OFFSET, tag, sizeof tag);
     h = sf__fnv1a64(h, &c, sizeof c);

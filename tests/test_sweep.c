@@ -219,6 +219,14 @@ START_TEST(mesh_placement)
     ck_assert_uint_ne(sf_sweep_hash(poisson), sf_sweep_hash(def));
     ck_assert_uint_ne(sf_sweep_hash(wide), sf_sweep_hash(def));
     ck_assert_uint_ne(sf_sweep_hash(wide), sf_sweep_hash(poisson));
+    /* without pressure, where it would act does not matter (nor is it hashed) */
+    sf_sim_options s2 = so;
+    s2.pressure_mode = SF_PRESSURE_PULSE;
+    s2.pulse_duration = 1.0;
+    sf_sweep_t *nop = NULL;
+    SF_ASSERT_OK(sf_sweep_create(&nop, &o, &s2, &v, 1));
+    ck_assert_uint_eq(sf_sweep_hash(nop), sf_sweep_hash(def));
+    sf_sweep_free(nop);
     sf_sweep_result_t *rd = NULL, *rp = NULL;
     SF_ASSERT_OK(sf_sweep_run_job(def, 0, 0, NULL, 1, NULL, 0, NULL, &rd));
     SF_ASSERT_OK(sf_sweep_run_job(poisson, 0, 0, NULL, 1, NULL, 0, NULL, &rp));

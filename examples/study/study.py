@@ -291,8 +291,11 @@ def sim_dict(flags):
         elif f == "--bending":
             sim["bending"] = 1
             i -= 1
+        elif f == "--placement" and v in ("mindist", "mindist:0.3"):
+            pass  # the library's default mesh, which the gallery scripts use
         elif f != "--bootstrap":
-            raise SystemExit("figures: %s is not a simulation option" % f)
+            raise SystemExit("figures: %s %s is not a simulation option (the gallery scripts "
+                             "use the default mesh)" % (f, v))
     return sim
 
 
