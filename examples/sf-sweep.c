@@ -107,9 +107,12 @@ int main(int argc, char **argv)
     after = before;
     if (!todo || !status || jobs > 0x7fffffff) return fail("sf-sweep", SF_ENOMEM);
 #ifdef SF_USE_MPI
-    MPI_Init(&argc, &argv);
-    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-    MPI_Comm_size(MPI_COMM_WORLD, &size);
+    int mpi = mpi_launched();
+    if (mpi) {
+        MPI_Init(&argc, &argv);
+        MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+        MPI_Comm_size(MPI_COMM_WORLD, &size);
+    }
 #endif
     unsigned threads = c.sim.threads ? c.sim.threads : size > 1 || workers > 1; /* 1 per job */
     if (rank == 0) {
@@ -128,7 +131,7 @@ int main(int argc, char **argv)
     }
 #ifdef SF_USE_MPI
     if (size > 1) failed += run_mpi(sw, c.out, todo, n, rank, size, threads);
-    MPI_Finalize();
+    if (mpi) MPI_Finalize();
 #endif
     if (rank != 0) return 0;
     if (failed < 0) return 1;

@@ -5,6 +5,7 @@
 #define SF_SWEEP_SCHED_H
 #include <errno.h>
 #include <signal.h>
+#include <stdlib.h>
 #include <stdio.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -34,12 +35,12 @@ static int run_pool(const sf_sweep_t *sw, const char *out, const uint32_t *todo,
                     int w, unsigned threads)
 {
     int fd[2], failed = 0, st;
+    pid_t pid[1024];
     if (pipe(fd) != 0) return w;
     signal(SIGPIPE, SIG_IGN); /* workers that died must not kill the feeder */
     for (int i = 0; i < w; i++) {
-        pid_t pid = fork();
-        if (pid < 0) { failed++; continue; }
-        if (pid == 0) {
+        if ((pid[i] = fork()) < 0) { failed++; continue; }
+        if (pid[i] == 0) {
             uint32_t job;
             close(fd[1]);
             while (read(fd[0], &job, sizeof job) == (ssize_t)sizeof job)
@@ -51,14 +52,50 @@ static int run_pool(const sf_sweep_t *sw, const char *out, const uint32_t *todo,
     for (size_t i = 0; i < n; i++)
         if (write(fd[1], &todo[i], sizeof todo[i]) != (ssize_t)sizeof todo[i]) break;
     close(fd[1]);
-    for (;;) {
-        if (wait(&st) > 0) failed += !WIFEXITED(st) || WEXITSTATUS(st) != 0;
-        else if (errno != EINTR) break;
+    /* wait for our workers only: an MPI build run without mpirun has a helper child
+     * (OpenMPI's singleton orted) that lives as long as we do */
+    for (int i = 0; i < w; i++) {
+        pid_t got;
+        if (pid[i] < 0) continue;
+        while ((got = waitpid(pid[i], &st, 0)) < 0 && errno == EINTR) continue;
+        failed += got < 0 || !WIFEXITED(st) || WEXITSTATUS(st) != 0;
     }
     return failed;
 }
 
 #ifdef SF_USE_MPI
+/* Whether an MPI launcher (mpirun, mpiexec, srun) started us: OpenMPI, PMI-1/2 and
+ * PMIx set these. Without one, MPI_Init would only make a one-rank world (and OpenMPI
+ * would spend about half a second starting a helper daemon), so we run as a plain
+ * program instead. */
+static int mpi_launched(void)
+{
+    const char *var[] = {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE", "PMI_FD"};
+    for (size_t i = 0; i < sizeof var / sizeof var[0]; i++)
+        if (getenv(var[i])) return 1;
+    return 0;
+}
+
+/* Complete req, testing every `ns` nanoseconds: OpenMPI's blocking calls spin, and a
+ * waiting rank that spins takes a core from the ranks (or other programs) still
+ * computing on the same machine. */
+static void wait_sleeping(MPI_Request *req, long ns)
+{
+    struct timespec ts = {0, ns};
+    for (int done = 0;; nanosleep(&ts, NULL)) {
+        MPI_Test(req, &done, MPI_STATUS_IGNORE);
+        if (done) return;
+    }
+}
+
+/* Every rank waits here, asleep, for the others before MPI_Finalize (which would spin). */
+static void barrier_sleeping(void)
+{
+    MPI_Request req;
+    MPI_Ibarrier(MPI_COMM_WORLD, &req);
+    wait_sleeping(&req, 1000000);
+}
+
 typedef struct {
     const uint32_t *todo;
     size_t n, next;
@@ -107,14 +144,20 @@ static int run_mpi(const sf_sweep_t *sw, const char *out, const uint32_t *todo, 
         for (serve(&m, 0); m.next < m.n; serve(&m, 0))
             failed += run_one(sw, out, m.todo[m.next++], threads, serve_cb, &m);
         serve(&m, 1);
+        barrier_sleeping();
         return failed + m.failed;
     }
     for (;;) {
+        MPI_Request req;
         MPI_Send(msg, 2, MPI_INT, 0, 1, MPI_COMM_WORLD);
-        MPI_Recv(&job, 1, MPI_INT, 0, 2, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-        if (job < 0) return 0;
+        /* rank 0 answers between two of its steps (every 20): a few ms */
+        MPI_Irecv(&job, 1, MPI_INT, 0, 2, MPI_COMM_WORLD, &req);
+        wait_sleeping(&req, 100000);
+        if (job < 0) break;
         msg[1] = run_one(sw, out, (size_t)job, threads, NULL, NULL);
     }
+    barrier_sleeping(); /* rank 0 may still be computing its last job */
+    return 0;
 }
 #endif
 #endif

@@ -1,9 +1,10 @@
 #!/bin/sh
 # Shell-level tests of sf-sweep: a small impact sweep run serially, with two forked
-# workers and with `mpirun -np 2` gives identical aggregates; a sweep killed (SIGKILL of
-# its whole process group) part-way and re-run gives the identical aggregate; corrupt and
-# truncated result files are reported, set aside and recomputed; a sweep with other
-# options refuses a folder holding another sweep's results.
+# workers, with `mpirun -np 2` and with the MPI build run without mpirun gives identical
+# aggregates; a sweep killed (SIGKILL of its whole process group) part-way and re-run
+# gives the identical aggregate; corrupt and truncated result files are reported, set
+# aside and recomputed; a sweep with other options refuses a folder holding another
+# sweep's results.
 # Usage: B=build sh tests/sweep_test.sh   (needs $B/bin/sf-sweep; exits non-zero on failure)
 set -u
 B=${B:-build}
@@ -57,6 +58,15 @@ if command -v mpicc > /dev/null 2>&1 && command -v mpirun > /dev/null 2>&1; then
             same "mpirun -np 2" "$W/mpi" "$W/mpi.json"
         else
             bad "mpirun -np 2 failed: $(tail -5 "$W/mpi.err")"
+        fi
+        # the MPI build without mpirun: a plain program (no MPI start-up), forked workers
+        # work (an OpenMPI helper child once made the feeder wait forever)
+        if env -u OMPI_COMM_WORLD_SIZE -u PMIX_RANK -u PMI_RANK -u PMI_SIZE -u PMI_FD \
+             timeout 120 "$MPIBIN" $ARGS --workers 2 --out "$W/mpiw" > "$W/mpiw.json" 2> "$W/mpiw.err"; then
+            grep -q '"ranks":1,"workers":2' "$W/mpiw.json" && ok "MPI build without mpirun: 2 workers" || bad "MPI build alone: $(cat "$W/mpiw.json")"
+            same "MPI build without mpirun, 2 workers" "$W/mpiw" "$W/mpiw.json"
+        else
+            bad "MPI build without mpirun, --workers 2 failed or hung: $(tail -5 "$W/mpiw.err")"
         fi
     else
         bad "mpicc failed: $(cat "$W/mpicc.err")"
