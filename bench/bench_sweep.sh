@@ -1,53 +1,112 @@
 #!/bin/sh
-# Throughput of sf-sweep: 24 realizations (8 impact velocities x 3) of a small shell,
-# run with 1 worker, 2 forked workers and (if MPI is installed) mpirun -np 2.
-# Target: 2 workers/ranks >= 1.8x the jobs per second of 1 (needs two idle cores; the
-# load average is printed because other processes on the machine take cores away).
-# "busy" is the sum of the jobs' wall times over (wall time x workers): how well the
-# scheduler keeps the workers fed, independent of how fast the cores are.
-# Usage: B=build sh bench/bench_sweep.sh
+# Throughput of sf-sweep: 48 realizations (8 impact velocities x 6) of a shell of N = 6000
+# nodes, run with 1 worker, 2 forked workers and (if MPI is installed) mpirun -np 2.
+# Target: 2 workers and 2 ranks >= 1.8x the jobs per second of 1 worker.
+#
+# The machine is shared and its speed drifts by tens of percent from minute to minute, so
+# the three set-ups are run in turn, ROUNDS times (default 3, alternating the order), and
+# each one's best time counts (the same rule for the reference and for the parallel
+# runs). Every run prints "others": the CPU that other processes took during it, in cores
+# (from /proc/stat); a run disturbed by more than 0.2 cores is run once more. "busy" is the sum of the jobs' wall times
+# over (wall time x workers): how well the scheduler keeps the workers fed.
+# Two simulations at once on the two cores each run a few percent slower than one alone
+# (shared caches and memory), so about 1.9x is the ceiling; mpirun's start-up (a fixed
+# ~0.2-0.4 s) is what the run length has to make small.
+# Usage: B=build sh bench/bench_sweep.sh   (SF_BENCH_SWEEP_NODES, SF_BENCH_SWEEP_ROUNDS)
 set -u
 B=${B:-build}
 SWEEP=$B/bin/sf-sweep
 [ -x "$SWEEP" ] || { echo "bench_sweep: $SWEEP missing"; exit 1; }
 W=$(mktemp -d "${TMPDIR:-/tmp}/sf-sweep-bench.XXXXXX")
 trap 'rm -rf "$W"' EXIT
-N=${SF_BENCH_SWEEP_NODES:-6000}  # long enough that the serial scan and analysis (~0.5 s) do not cap the speed-up
-ARGS="--load impact --values 0.03:0.3:8:log --realizations 3 --nodes $N --seed 3 --threads 1
+N=${SF_BENCH_SWEEP_NODES:-6000}
+ROUNDS=${SF_BENCH_SWEEP_ROUNDS:-3}
+R=6
+JOBS=$((8 * R))
+ARGS="--load impact --values 0.03:0.3:8:log --realizations $R --nodes $N --seed 3 --threads 1
       --dt-safety 0.3 --t-max 13.3 --quiet-time 4.4 --bootstrap 20"
-JOBS=24
 
-# run LABEL DIR CMD...: wall time of one whole sweep into a fresh folder
+# busy CPU seconds of the whole machine so far (user+nice+system+irq+softirq), or empty
+machine_cpu() { [ -r /proc/stat ] && awk '/^cpu /{printf "%.2f", ($2+$3+$4+$7+$8)/100}' /proc/stat; }
+# CPU seconds of this shell's finished children, from the POSIX `times` builtin written
+# to FILE (run in this very shell: a $(...) subshell would start from zero)
+child_cpu() { awk 'NR == 2 {gsub(/[ms]/, " "); print $1 * 60 + $2 + $3 * 60 + $4}' "$1"; }
+
+# run LABEL DIR CMD...: one whole sweep into DIR (a fresh one unless KEEP=1); sets
+# $wall (seconds) and $others (cores) and appends a line to $W/log
 run() {
     label=$1; dir=$2; shift 2
-    t0=$(date +%s.%N)
+    [ "${KEEP:-0}" = 1 ] || rm -rf "$dir"
+    m0=$(machine_cpu); times > "$W/times0"; t0=$(date +%s.%N)
     "$@" $ARGS --out "$dir" > "$dir.json" 2> "$dir.err" || { echo "bench_sweep: $label failed:"; cat "$dir.err"; exit 1; }
-    t1=$(date +%s.%N)
-    echo "$t0 $t1" | awk '{printf "%.3f", $2 - $1}'
+    t1=$(date +%s.%N); times > "$W/times1"; m1=$(machine_cpu)
+    set -- $(echo "$t0 $t1 $(child_cpu "$W/times0") $(child_cpu "$W/times1") ${m0:-0} ${m1:-0}" | awk '{
+        w = $2 - $1; o = ($6 - $5 - ($4 - $3)) / w; if ($6 == 0 || o < 0) o = 0
+        printf "%.3f %.2f\n", w, o }')
+    wall=$1; others=$2
+    printf "    %-13s %7.3f s  others %.2f cores\n" "$label" "$wall" "$others" >> "$W/log"
 }
 
-echo "sf-sweep throughput: $JOBS realizations of N = $N (load average $(cut -d' ' -f1-3 /proc/loadavg))"
-t1=$(run "1 worker" "$W/w1" "$SWEEP" --workers 1)
-t2=$(run "2 workers" "$W/w2" "$SWEEP" --workers 2)
-cmp -s "$W/w1/order_parameters.csv" "$W/w2/order_parameters.csv" || { echo "bench_sweep: aggregates differ"; exit 1; }
+# measure VAR LABEL DIR CMD...: run; once more if other processes took more than a fifth
+# of a core meanwhile; keep the best time in best_VAR and its busy figure in busy_VAR
+measure() {
+    var=$1; shift
+    run "$@"; keep_best "$var" "$2"
+    if awk -v o="$others" 'BEGIN {exit !(o > 0.2)}'; then
+        echo "      (disturbed: run again)" >> "$W/log"; run "$@"; keep_best "$var" "$2"
+    fi
+}
+keep_best() { # keep_best VAR DIR: after a run
+    eval "best=\${best_$1:-}"
+    if [ -z "$best" ] || awk -v a="$wall" -v b="$best" 'BEGIN {exit !(a < b)}'; then
+        eval "best_$1=$wall"
+        eval "busy_$1=$(busy "$2" "$wall" $([ "$1" = 1 ] && echo 1 || echo 2))"
+    fi
+}
 busy() { sed -n 's/.*"cpu_s":\([0-9.]*\).*/\1/p' "$1.json" | awk -v t="$2" -v w="$3" '{printf "%.0f%%", 100 * $1 / (t * w)}'; }
-awk -v j=$JOBS -v a="$t1" -v b="$t2" -v u1="$(busy "$W/w1" "$t1" 1)" -v u2="$(busy "$W/w2" "$t2" 2)" 'BEGIN {
-    printf "  1 worker : %7.3f s  %6.2f jobs/s  busy %s\n", a, j / a, u1
-    printf "  2 workers: %7.3f s  %6.2f jobs/s  busy %s  speed-up %.2fx (target >= 1.8x: %s)\n", b, j / b, u2,
-           a / b, (a / b >= 1.8 ? "met" : "NOT met") }'
+
+MPIRUN=""
 if command -v mpicc > /dev/null 2>&1 && command -v mpirun > /dev/null 2>&1; then
     mpicc -std=c11 -O2 -D_POSIX_C_SOURCE=200809L -DSF_USE_MPI -Iinclude examples/sf-sweep.c \
         -o "$W/sf-sweep-mpi" -L"$B/lib" -lshellfrag -Wl,-rpath,"$(cd "$B/lib" && pwd)" -lm || exit 1
-    # no --oversubscribe: 2 ranks on 2 cores fit, and oversubscribed ranks yield when idle
+    # One machine: shared memory only. Without this OpenMPI first tries its network
+    # transports (UCX, OFI), which adds about 0.2 s to every start. A user's own
+    # OMPI_MCA_* settings win. No --oversubscribe: two ranks fit on two cores.
+    export OMPI_MCA_pml="${OMPI_MCA_pml:-ob1}" OMPI_MCA_btl="${OMPI_MCA_btl:-self,vader}"
     MPIRUN="mpirun --allow-run-as-root -np 2 $W/sf-sweep-mpi"
-    t3=$(run "mpirun -np 2" "$W/mpi" $MPIRUN)
+fi
+
+echo "sf-sweep throughput: $JOBS realizations of N = $N, best of $ROUNDS rounds (load average $(cut -d' ' -f1-3 /proc/loadavg))"
+one() { measure 1 "1 worker" "$W/w1" "$SWEEP" --workers 1; }
+two() {
+    measure 2 "2 workers" "$W/w2" "$SWEEP" --workers 2
+    cmp -s "$W/w1/order_parameters.csv" "$W/w2/order_parameters.csv" || { echo "bench_sweep: aggregates differ"; exit 1; }
+}
+ranks() {
+    [ -n "$MPIRUN" ] || return 0
+    measure 3 "2 ranks" "$W/mpi" $MPIRUN
     cmp -s "$W/w1/order_parameters.csv" "$W/mpi/order_parameters.csv" || { echo "bench_sweep: MPI aggregate differs"; exit 1; }
-    t0=$(run "mpirun -np 2, nothing to do" "$W/mpi" $MPIRUN) # start-up, scan and analysis only
-    awk -v j=$JOBS -v a="$t1" -v b="$t3" -v z="$t0" -v u="$(busy "$W/mpi" "$t3" 2)" 'BEGIN {
-        printf "  2 ranks  : %7.3f s  %6.2f jobs/s  busy %s  speed-up %.2fx (target >= 1.8x: %s)\n",
-               b, j / b, u, a / b, (a / b >= 1.8 ? "met" : "NOT met")
-        printf "             of which %.3f s MPI start-up, scan and analysis (a run with nothing to do)\n", z }'
+}
+# the order alternates (1 2 R, R 2 1, ...) so that a slow drift of the machine's speed
+# favours no set-up; the first round has the reference first (the others compare to it)
+i=1
+while [ $i -le "$ROUNDS" ]; do
+    echo "  round $i:" >> "$W/log"
+    if [ $((i % 2)) = 1 ]; then one; two; ranks; else ranks; two; one; fi
+    i=$((i + 1))
+done
+cat "$W/log"
+verdict() { awk -v a="$1" -v b="$2" 'BEGIN {printf "speed-up %.2fx (target >= 1.8x: %s)", a / b, (a / b >= 1.8 ? "met" : "NOT met")}'; }
+line() { awk -v j=$JOBS -v t="$2" -v u="$3" -v l="$1" 'BEGIN {printf "  %-10s: %7.3f s  %6.2f jobs/s  busy %s", l, t, j / t, u}'; }
+echo "  best:"
+echo "$(line "1 worker" "$best_1" "$busy_1")"
+echo "$(line "2 workers" "$best_2" "$busy_2")  $(verdict "$best_1" "$best_2")"
+if [ -n "$MPIRUN" ]; then
+    echo "$(line "2 ranks" "$best_3" "$busy_3")  $(verdict "$best_1" "$best_3")"
+    : > "$W/log"
+    KEEP=1 run "nothing to do" "$W/mpi" $MPIRUN
+    echo "              of which $wall s fixed: mpirun -np 2 with nothing left to do (start-up, scan, analysis)"
 else
-    echo "  2 ranks  : skipped (mpicc/mpirun not installed)"
+    echo "  2 ranks   : skipped (mpicc/mpirun not installed)"
 fi
 echo "  load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
