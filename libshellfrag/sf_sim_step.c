@@ -548,7 +548,9 @@ static void block_kick(sf_sim_t *s, int b)
  * must wait for the next step's drift (flags in s->defer): nodes with a spring to
  * another thread's block (that thread reads x_i at any time of this loop) and the
  * endpoints of break candidates (a break changes their force and reads x_i after the
- * loop). The results are bitwise those of the separate drift. */
+ * loop). The results are bitwise those of the separate drift. The AVX2 kernel does the
+ * same in a pass over the block's nodes right after its springs (a flat spring loop
+ * has no branch at row ends), with the same flags. */
 static int one_step(sf_sim_t *s, int predrift)
 {
     const int fused = s->fused_ok && !(s->opt.gamma > 0) && !(s->kwall > 0);
