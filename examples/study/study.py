@@ -71,9 +71,9 @@ COMMON = ["--dt-safety", "0.3", "--t-max", "%.6g" % (10 * T_BREATH),
 IMPACT_VALUES = "0.025:0.16:16:log"
 PRESSURE_VALUES = "0.004:0.04:16:log"
 # paper and finite-size stages: finer grids (E0 steps of 15 %) over the transitions found
-# by the option study (v_c ~ 0.045, P_c ~ 0.0075 at N = 3000)
+# by the option study (v_c ~ 0.045, P_c ~ 0.0065 at N = 3000; v_c ~ 0.035 at 23,000)
 FINE_VALUES = {"impact": "0.03:0.12:20:log", "pressure": "0.005:0.03:20:log"}
-SIZE_VALUES_50K = {"impact": "0.032:0.1:12:log", "pressure": "0.0055:0.02:12:log"}
+SIZE_VALUES_50K = {"impact": "0.022:0.08:12:log", "pressure": "0.004:0.016:12:log"}  # E_c and P_c fall with N
 
 OPTION_STUDIES = ([("impact", c) for c in (
     "baseline", "literal", "literal_damped", "undamped", "global_damping", "weibull5",
