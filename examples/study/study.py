@@ -98,8 +98,9 @@ def studies(stage, reduced, paper_config):
     if stage in ("size", "all"):
         sizes = (2000, 5000) if reduced else (5000, 10000, 50000)
         for n in sizes:
-            r = 4 if reduced else (6 if n <= 10000 else 2)
-            for ld, c in paper_config:
+            r = 4 if reduced else (4 if n <= 10000 else 2)
+            # at 50,000 impact only (a pressure sweep there did not fit the session)
+            for ld, c in paper_config if n <= 23000 or reduced else paper_config[:1]:
                 values = SIZE_VALUES_50K[ld] if n > 23000 else FINE_VALUES[ld]
                 name = "%s_%s_N%d" % (ld, c, n)
                 if name not in [s[0] for s in out]:
