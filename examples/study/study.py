@@ -238,25 +238,38 @@ def fmt(v, e=None, p=2):
     return ("%.*f" % (p, v)) + ("" if e is None else " ± %.*f" % (p, e))
 
 
+def row_text(s):
+    xc, xe = (s.get("E_c"), s.get("E_c_err")) if "E_c" in s else (s.get("P_c"), s.get("P_c_err"))
+    return "| %s | `%s` | %d | %d | %s | %.2f | %s | %s | %s | %s | %s | %s | %s |" % (
+        s["study"], " ".join(s["flags"]) or "(library defaults)", s["nodes"], s["realizations"],
+        "%.4f ± %.4f" % (xc, xe) if xc is not None else "- (%s)" % s.get("critical_fit"),
+        s["max_step"], fmt(s.get("alpha_mmax"), s.get("alpha_mmax_err")),
+        fmt(s.get("beta_mmax"), s.get("beta_mmax_err")),
+        fmt(s.get("gamma_mavg"), s.get("gamma_mavg_err")),
+        fmt(s.get("delta_collapse"), s.get("delta_collapse_err")), fmt(s["tau_ls"]), fmt(s["tau"]),
+        "%d of %d" % (s["failed"], s["jobs"]) if s.get("failed") else "0")
+
+
 def report(data):
     results = []
     for path in sorted(glob.glob(os.path.join(data, "*", "summary.json"))):
         results.append(analyse(data, os.path.basename(os.path.dirname(path))))
     with open(os.path.join(data, "study.json"), "w") as f:
         json.dump(results, f, indent=1)
-    lines = ["| study | flags (beyond the common ones) | N | R | x_c (E_c or P_c) | largest step of "
-             "<M_max/M_tot> | alpha_mmax | beta_mmax | gamma_mavg | delta_collapse | tau (LS, 3-100 "
-             "nodes) | tau (cut-off MLE) | failed jobs |", "|" + "---|" * 13]
-    for s in results:
-        xc, xe = (s.get("E_c"), s.get("E_c_err")) if "E_c" in s else (s.get("P_c"), s.get("P_c_err"))
-        lines.append("| %s | `%s` | %d | %d | %s | %.2f | %s | %s | %s | %s | %s | %s | %s |" % (
-            s["study"], " ".join(s["flags"]) or "(library defaults)", s["nodes"], s["realizations"],
-            "%.4f ± %.4f" % (xc, xe) if xc is not None else "- (%s)" % s.get("critical_fit"),
-            s["max_step"], fmt(s.get("alpha_mmax"), s.get("alpha_mmax_err")),
-            fmt(s.get("beta_mmax"), s.get("beta_mmax_err")),
-            fmt(s.get("gamma_mavg"), s.get("gamma_mavg_err")),
-            fmt(s.get("delta_collapse"), s.get("delta_collapse_err")), fmt(s["tau_ls"]), fmt(s["tau"]),
-            "%d of %d" % (s["failed"], s["jobs"]) if s.get("failed") else "0"))
+    # sorted as in the report: the option study (by load, then name), then the chosen
+    # configuration of each load by N (the paper's N and the finite-size series)
+    chosen = {"%s_%s" % pc for pc in PAPER_CONFIG}
+    is_chosen = [("%s_%s" % (s["load"], s["config"])) in chosen for s in results]
+    options = [s for s, c in zip(results, is_chosen) if s["nodes"] <= 3000 or not c]
+    series = sorted((s for s, c in zip(results, is_chosen) if c), key=lambda s: (s["load"], s["nodes"]))
+    lines = []
+    for title, rows in (("Option study", options), ("Chosen configuration by N", series)):
+        lines += ["", "### " + title, "",
+                  "| study | flags (beyond the common ones) | N | R | x_c (E_c or P_c) | largest "
+                  "step of <M_max/M_tot> | alpha_mmax | beta_mmax | gamma_mavg | delta_collapse | "
+                  "tau (LS, 3-100 nodes) | tau (cut-off MLE) | failed jobs |", "|" + "---|" * 13]
+        for s in rows:
+            lines.append(row_text(s))
     text = "\n".join(lines) + "\n"
     with open(os.path.join(data, "study.md"), "w") as f:
         f.write(text)
