@@ -92,8 +92,11 @@ def studies(stage, reduced, paper_config):
         n, r = (2000, 4) if reduced else (3000, 8)
         out += [("%s_%s_N%d" % (ld, c, n), ld, c, n, r, None) for ld, c in OPTION_STUDIES]
     if stage in ("paper", "all"):
-        n, r = (10000, 4) if reduced else (23000, 4)
+        n = 10000 if reduced else 23000
         for ld, c in paper_config:
+            # pressure runs at N = 23,000 take longer (serial pressure forces): one
+            # realization fewer to fit the session
+            r = 4 if reduced or ld == "impact" else 3
             out.append(("%s_%s_N%d" % (ld, c, n), ld, c, n, r, FINE_VALUES[ld]))
     if stage in ("size", "all"):
         sizes = (2000, 5000) if reduced else (5000, 10000, 50000)
