@@ -60,10 +60,12 @@ keep_best() { # keep_best VAR DIR: after a run
     eval "best=\${best_$1:-}"
     if [ -z "$best" ] || awk -v a="$wall" -v b="$best" 'BEGIN {exit !(a < b)}'; then
         eval "best_$1=$wall"
-        eval "busy_$1=$(busy "$2" "$wall" $([ "$1" = 1 ] && echo 1 || echo 2))"
+        eval "busy_$1='$(busy "$2" "$wall" $([ "$1" = 1 ] && echo 1 || echo 2))'"
     fi
 }
-busy() { sed -n 's/.*"cpu_s":\([0-9.]*\).*/\1/p' "$1.json" | awk -v t="$2" -v w="$3" '{printf "%.0f%%", 100 * $1 / (t * w)}'; }
+# busy DIR WALL WORKERS: "busy P%, mean job S s" (the mean job time shows how much two
+# simulations at once slow each other down, apart from any scheduling loss)
+busy() { sed -n 's/.*"cpu_s":\([0-9.]*\).*/\1/p' "$1.json" | awk -v t="$2" -v w="$3" -v j="$JOBS" '{printf "%.0f%%, mean job %.3f s", 100 * $1 / (t * w), $1 / j}'; }
 
 MPIRUN=""
 if command -v mpicc > /dev/null 2>&1 && command -v mpirun > /dev/null 2>&1; then
