@@ -82,7 +82,7 @@ def main():
         panel(axes[1][col], means, xc, "mavg", r"$\langle M \rangle = M_2/M_1$", loading, symbol)
         name = "P_c" if loading == "pressure" else "E_c"
         axes[0][col].set_title("%s: %s = %.4g, N = %d, %d realizations" % (
-            loading, name, xc, data["nodes"], data["realizations"]), fontsize=9)
+            loading, name, xc, data["nodes"], data["loads"][loading].get("realizations", data["realizations"])), fontsize=9)
         if fit:
             print("%s: x_c = %.4g +- %.2g, exponents above %.3f below %.3f (%s)" % (
                 loading, fit["xc"], fit["xc_err"], fit["exponent_above"], fit["exponent_below"],

@@ -35,7 +35,7 @@ def row(ax1, ax2, ens, loading, data):
     ax1.set_xlabel("m")
     ax1.set_ylabel("F(m)")
     ax1.legend(fontsize=5, ncol=2)
-    ax1.set_title("%s, N = %d, %d realizations" % (loading, data["nodes"], data["realizations"]), fontsize=9)
+    ax1.set_title("%s, N = %d, %d realizations" % (loading, data["nodes"], data["loads"][loading].get("realizations", data["realizations"])), fontsize=9)
     if len(curves) >= 2:
         fit = shellfrag.stats.fit_collapse(curves, mavg)
         for (xs, ys), colour in zip(fit["scaled"], colours):

@@ -33,8 +33,9 @@ def definitions(a):
 
 def make_sweep(defs, loading):
     d = defs["loads"][loading]
+    # a load may have its own number of realizations (the reproduction study's do)
     return shellfrag.Sweep(d["values"], load=loading, n_nodes=defs["nodes"],
-                           n_realizations=defs["realizations"], sim=d["sim"])
+                           n_realizations=d.get("realizations", defs["realizations"]), sim=d["sim"])
 
 
 def load_ensemble(data, loading, analyse=False):

@@ -331,7 +331,7 @@ def figures(data, out, n):
         if os.path.islink(link):
             os.remove(link)
         os.symlink(os.path.join("..", name), link)
-        loads[load] = {"values": shellfrag.sweep.parse_values(summary.get(
+        loads[load] = {"realizations": r, "values": shellfrag.sweep.parse_values(summary.get(
             "values_spec", IMPACT_VALUES if load == "impact" else PRESSURE_VALUES)), "sim": sim_dict(COMMON + CONFIGS[config])}
     with open(os.path.join(figdata, "sweep.json"), "w") as f:
         json.dump({"nodes": n, "realizations": r, "sim": loads["impact"]["sim"], "loads": loads}, f, indent=1)
