@@ -200,12 +200,18 @@ def collapse_normalisations(out, xc, rows, r):
         curves_p.append(([b["center"] for b in pts], [b["density"] / per_shell for b in pts]))
         mavg.append(row["mavg"])
     if len(mavg) < 2:
-        return None, None
+        return None, None, None
     try:
-        return (shellfrag.stats.fit_collapse(curves_n, mavg)["delta"],
-                shellfrag.stats.fit_collapse(curves_p, mavg)["delta"])
+        cn = shellfrag.stats.fit_collapse(curves_n, mavg)
+        dp = shellfrag.stats.fit_collapse(curves_p, mavg)["delta"]
+        # tau as the paper reads it off the rescaled plot: the slope of the collapsed
+        # curves before the cut-off, m/<M> in [0.003, 0.3]
+        xs = [x for c in cn["scaled"] for x in list(c[0])]
+        ys = [y for c in cn["scaled"] for y in list(c[1])]
+        tc = -shellfrag.stats.fit_loglog(xs, ys, xmin=0.003, xmax=0.3)["slope"]
+        return cn["delta"], dp, tc
     except shellfrag.ShellfragError:
-        return None, None
+        return None, None, None
 
 
 def analyse(data, name):
@@ -226,7 +232,8 @@ def analyse(data, name):
     near = [t for t in s["tau_fits"] if t["x"] <= 2.0]
     s["tau"] = sum(t["tau"] for t in near) / len(near) if near else None
     s["tau_ls"] = sum(t["tau_ls"] for t in near) / len(near) if near else None
-    s["delta_number"], s["delta_prob"] = collapse_normalisations(out, xc, rows, s["realizations"])
+    s["delta_number"], s["delta_prob"], s["tau_collapse"] = collapse_normalisations(
+        out, xc, rows, s["realizations"])
     # abruptness: the largest step of <M_max/M_tot> between neighbouring values
     s["max_step"] = max((a["mmax"] - b["mmax"] for a, b in zip(rows, rows[1:])), default=0)
     s["mavg_peak"] = max(rows, key=lambda r: r["mavg"])["control"]
@@ -243,14 +250,14 @@ def fmt(v, e=None, p=2):
 
 def row_text(s):
     xc, xe = (s.get("E_c"), s.get("E_c_err")) if "E_c" in s else (s.get("P_c"), s.get("P_c_err"))
-    return "| %s | `%s` | %d | %d | %s | %.2f | %s | %s | %s | %s | %s | %s | %s |" % (
+    return "| %s | `%s` | %d | %d | %s | %.2f | %s | %s | %s | %s | %s | %s | %s | %s |" % (
         s["study"], " ".join(s["flags"]) or "(library defaults)", s["nodes"], s["realizations"],
         "%.4f ± %.4f" % (xc, xe) if xc is not None else "- (%s)" % s.get("critical_fit"),
         s["max_step"], fmt(s.get("alpha_mmax"), s.get("alpha_mmax_err")),
         fmt(s.get("beta_mmax"), s.get("beta_mmax_err")),
         fmt(s.get("gamma_mavg"), s.get("gamma_mavg_err")),
-        fmt(s.get("delta_collapse"), s.get("delta_collapse_err")), fmt(s["tau_ls"]), fmt(s["tau"]),
-        "%d of %d" % (s["failed"], s["jobs"]) if s.get("failed") else "0")
+        fmt(s.get("delta_collapse"), s.get("delta_collapse_err")), fmt(s["tau_collapse"]),
+        fmt(s["tau_ls"]), fmt(s["tau"]), "%d of %d" % (s["failed"], s["jobs"]) if s.get("failed") else "0")
 
 
 def report(data):
@@ -270,7 +277,8 @@ def report(data):
         lines += ["", "### " + title, "",
                   "| study | flags (beyond the common ones) | N | R | x_c (E_c or P_c) | largest "
                   "step of <M_max/M_tot> | alpha_mmax | beta_mmax | gamma_mavg | delta_collapse | "
-                  "tau (LS, 3-100 nodes) | tau (cut-off MLE) | failed jobs |", "|" + "---|" * 13]
+                  "tau (collapse slope) | tau (LS, 3-100 nodes) | tau (cut-off MLE) | failed jobs |",
+                  "|" + "---|" * 14]
         for s in rows:
             lines.append(row_text(s))
     text = "\n".join(lines) + "\n"
