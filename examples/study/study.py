@@ -257,7 +257,7 @@ def row_text(s):
         fmt(s.get("beta_mmax"), s.get("beta_mmax_err")),
         fmt(s.get("gamma_mavg"), s.get("gamma_mavg_err")),
         fmt(s.get("delta_collapse"), s.get("delta_collapse_err")), fmt(s["tau_collapse"]),
-        fmt(s["tau_ls"]), fmt(s["tau"]), "%d of %d" % (s["failed"], s["jobs"]) if s.get("failed") else "0")
+        fmt(s["tau_ls"]), fmt(s["tau"]), "%d of %d" % (s["missing"], s["jobs"]) if s.get("missing") else "0")
 
 
 def report(data):
