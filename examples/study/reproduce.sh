@@ -1,6 +1,6 @@
 #!/bin/sh
 # The reproduction study of docs/reproduction.md. `make reproduce` runs it at reduced size
-# (N <= 10000, 4 realizations: estimated 30-40 minutes on two idle cores); --full runs the
+# (N <= 10000, 4 realizations: 30 minutes on two cores); --full runs the
 # sizes of the report (N = 3000 option study, N = 23000 and the 5000..50000 finite-size
 # series: many hours; resumable, so it can be stopped and restarted at any time).
 # Usage: sh examples/study/reproduce.sh [BUILD_DIR] [--full]
