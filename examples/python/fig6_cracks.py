@@ -4,7 +4,6 @@ run (P0 = 4 P_c), projected on the initial sphere and coloured by fragment (fron
 hemispheres, orthographic view). E_c and P_c come from sweep.py's data when it exists."""
 import math
 import os
-import sys
 
 import numpy as np
 from matplotlib.collections import PolyCollection
@@ -67,7 +66,8 @@ def draw(ax, mesh, frags, flip):
 def main():
     p = parser(__doc__)
     p.add_argument("--data", default=os.path.join("build", "figures", "sweep"))
-    p.add_argument("--nodes", type=int, default=4000)
+    p.add_argument("--nodes", type=int, default=None,
+                   help="N (default: the sweep's, else 4000; --paper: 23000)")
     p.add_argument("--seed", type=int, default=1)
     a = p.parse_args()
     if a.paper:
@@ -81,8 +81,10 @@ def main():
             "pressure": dict(dt_safety=0.3, t_max=3 * T, quiet_time=T, pressure_mode="intact")}
     if defs:
         sims = {ld: dict(defs["loads"][ld]["sim"]) for ld in sims}
-        if "--nodes" not in sys.argv and not a.paper:
+        if a.nodes is None and not a.paper:
             a.nodes = defs["nodes"]
+    if a.nodes is None:
+        a.nodes = 4000
     mesh = shellfrag.Mesh(n_points=a.nodes, seed=a.seed)
     mass = sum(mesh.node_areas.tolist())
     loads = (("impact, $E_0 = 2.8\\,E_c$", dict(sims["impact"], v0=math.sqrt(2 * 2.8 * ec / mass))),
