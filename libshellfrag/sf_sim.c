@@ -129,7 +129,7 @@ size_t sf_sim_memory_bytes(const sf_sim_t *s)
     size_t b = sizeof *s + n * 8 * (3 * 4 + 3) + n * (8 + 1) /* f padding, defer */ + (n + 1) * 4 + e * (sizeof(sf__spring) + 8 + 8 + 4 + 4 + 4 + 1);
     if (s->xprev) b += n * 24;
     if (s->c) b += e * 8;
-    if (s->fd) b += n * 24;
+    if (s->fd) b += n * 32;
     if (s->hinge_of) b += e * 12;
     b += t * (12 + 12 + 1) + h * (16 + 4 + 8 + 8 + 1);
     b += (size_t)s->nthreads * sizeof(sf__block) + (s->blk ? (s->blk[s->nthreads - 1].in_hi) * 4 : 0);

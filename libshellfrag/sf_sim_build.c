@@ -280,7 +280,7 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
             s->c[q] = opt->zeta * 2.0 * sqrt(s->sp[q].k * mi * mj / (mi + mj));
         }
     }
-    if (opt->zeta > 0 || opt->gamma > 0) ALLOC(s->fd, 3 * (size_t)n);
+    if (opt->zeta > 0 || opt->gamma > 0) ALLOC(s->fd, 4 * (size_t)n); /* [n][4], as f */
     if (nt) {
         ALLOC(s->tri, 3 * (size_t)nt); ALLOC(s->tri_sp, 3 * (size_t)nt); ALLOC(s->tri_on, nt);
         memcpy(s->tri, net->tri, sizeof *s->tri * 3 * nt);

@@ -48,7 +48,7 @@ struct sf_sim {
     /* [n] nodes the force loop must not drift (see one_step): 2 = has a spring to
      * another thread's block, 1 = endpoint of this step's break candidate */
     uint8_t *defer;
-    double *fd; /* [n][3] damping part of f (dashpots + viscous), NULL if undamped: its
+    double *fd; /* [n][4] (as f) damping part of f (dashpots + viscous), NULL if undamped: its
                    work in each half kick is the exact energy the damping removes */
     /* springs (internal row order) */
     uint32_t *row;   /* [n+1] */
@@ -127,6 +127,8 @@ void sf__sim_compute_forces(sf_sim_t *s, int advanced);
  * written to cand. Only call when sf__sim_have_avx2(). */
 uint32_t sf__sim_rows_avx2(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkick,
                            int predrift);
+/* The same for the damped loop (dashpots; no fused kick): f and fd as the scalar loop. */
+uint32_t sf__sim_rows_damped_avx2(sf_sim_t *s, sf__block *B, uint32_t *cand);
 int sf__sim_have_avx2(void);
 void sf__sim_unload_fresh(sf_sim_t *s);
 int sf__sim_output_step(sf_sim_t *s);

@@ -99,7 +99,8 @@ int sf_sim_save(const sf_sim_t *s, const char *path)
     put(&b, s->v, sizeof(double) * 3 * s->n);
     for (uint32_t i = 0; i < s->n; i++) put(&b, s->f + 4 * (size_t)i, sizeof(double) * 3);
     put(&b, s->dloss, sizeof(double) * s->n);
-    if (s->fd) put(&b, s->fd, sizeof(double) * 3 * s->n);
+    if (s->fd)
+        for (uint32_t i = 0; i < s->n; i++) put(&b, s->fd + 4 * (size_t)i, sizeof(double) * 3);
     put(&b, s->broken, s->ne);
     if (s->nt) put(&b, s->tri_on, s->nt);
     if (s->nh) put(&b, s->h_on, s->nh);
@@ -174,7 +175,8 @@ int sf_sim_load_buffer(sf_sim_t **out, const void *data, size_t size)
     get_arr(&r, s->x, 3 * (size_t)n, 8); get_arr(&r, s->v, 3 * (size_t)n, 8);
     for (uint32_t i = 0; i < n; i++) get_arr(&r, s->f + 4 * (size_t)i, 3, 8);
     get_arr(&r, s->dloss, n, 8);
-    if (s->fd) get_arr(&r, s->fd, 3 * (size_t)n, 8);
+    if (s->fd)
+        for (uint32_t i = 0; i < n; i++) get_arr(&r, s->fd + 4 * (size_t)i, 3, 8);
     get_arr(&r, s->broken, ne, 1);
     if (nt) get_arr(&r, s->tri_on, nt, 1);
     if (nh) get_arr(&r, s->h_on, nh, 1);

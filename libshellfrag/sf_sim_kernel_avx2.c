@@ -38,12 +38,40 @@ int sf__sim_have_avx2(void)
 
 #define AVX2 __attribute__((target("avx2"), always_inline)) static inline
 
-/* f_a += gd; f_j -= gd unless j is another block's node (its owner adds it) */
-AVX2 void add_pair(double *restrict f, uint32_t a, uint32_t j, uint32_t hi, __m256d gd)
+/* f_a += gd; f_j -= gd unless j is another block's node (its owner adds it). In the
+ * last block (hi = n, the only block with one thread) every j is its own: the kernels
+ * are compiled a second time with last = 1, without the test (two instructions of
+ * about 34 per spring). */
+AVX2 void add_pair(double *restrict f, uint32_t a, uint32_t j, uint32_t hi, __m256d gd,
+                   const int last)
 {
     double *fa = f + 4 * (size_t)a, *fj = f + 4 * (size_t)j;
-    _mm256_store_pd(fa, _mm256_add_pd(_mm256_load_pd(fa), gd));
-    if (j < hi) _mm256_store_pd(fj, _mm256_sub_pd(_mm256_load_pd(fj), gd));
+    /* unaligned forms: fd comes from calloc (as fast as the aligned ones on f) */
+    _mm256_storeu_pd(fa, _mm256_add_pd(_mm256_loadu_pd(fa), gd));
+    if (last || j < hi) _mm256_storeu_pd(fj, _mm256_sub_pd(_mm256_loadu_pd(fj), gd));
+}
+
+/* four [x y z 0] vectors -> the x, y and z of the four */
+AVX2 void transpose3(__m256d d0, __m256d d1, __m256d d2, __m256d d3, __m256d *x, __m256d *y,
+                     __m256d *z)
+{
+    const __m256d t0 = _mm256_unpacklo_pd(d0, d1), t1 = _mm256_unpackhi_pd(d0, d1);
+    const __m256d t2 = _mm256_unpacklo_pd(d2, d3), t3 = _mm256_unpackhi_pd(d2, d3);
+    *x = _mm256_permute2f128_pd(t0, t2, 0x20);
+    *y = _mm256_permute2f128_pd(t1, t3, 0x20);
+    *z = _mm256_permute2f128_pd(t0, t2, 0x31);
+}
+
+/* the records [k l0 lcrit (j, ext)] of springs q .. q+3 -> k, l0, lcrit of the four */
+AVX2 void spring_params(const sf__spring *p, __m256d *k, __m256d *l0, __m256d *lc)
+{
+    const __m256d s0 = _mm256_loadu_pd(&p[0].k), s1 = _mm256_loadu_pd(&p[1].k);
+    const __m256d s2 = _mm256_loadu_pd(&p[2].k), s3 = _mm256_loadu_pd(&p[3].k);
+    const __m256d u01 = _mm256_unpacklo_pd(s0, s1), u23 = _mm256_unpacklo_pd(s2, s3);
+    const __m256d h01 = _mm256_unpackhi_pd(s0, s1), h23 = _mm256_unpackhi_pd(s2, s3);
+    *k = _mm256_permute2f128_pd(u01, u23, 0x20);
+    *lc = _mm256_permute2f128_pd(u01, u23, 0x31);
+    *l0 = _mm256_permute2f128_pd(h01, h23, 0x20);
 }
 
 /* The scalar half kick (and drift) of node i, as in the reference loop. */
@@ -126,9 +154,8 @@ AVX2 int kick_nodes(sf_sim_t *s, uint32_t lo, uint32_t hi, double hkick, int pre
     return bad;
 }
 
-__attribute__((target("avx2"))) uint32_t sf__sim_rows_avx2(sf_sim_t *s, sf__block *B,
-                                                          uint32_t *cand, double hkick,
-                                                          int predrift)
+AVX2 uint32_t rows(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkick, int predrift,
+                   const int last)
 {
     uint8_t *restrict defer = s->defer;
     double *restrict x = s->x;
@@ -149,22 +176,12 @@ __attribute__((target("avx2"))) uint32_t sf__sim_rows_avx2(sf_sim_t *s, sf__bloc
                                  _mm256_maskload_pd(x + 3 * (size_t)(a), xyz))
         const __m256d d0 = SF_D(a0, j0), d1 = SF_D(a1, j1), d2 = SF_D(a2, j2), d3 = SF_D(a3, j3);
 #undef SF_D
-        /* [x y z 0] per spring -> x, y, z of the four springs */
-        const __m256d t0 = _mm256_unpacklo_pd(d0, d1), t1 = _mm256_unpackhi_pd(d0, d1);
-        const __m256d t2 = _mm256_unpacklo_pd(d2, d3), t3 = _mm256_unpackhi_pd(d2, d3);
-        const __m256d dx = _mm256_permute2f128_pd(t0, t2, 0x20);
-        const __m256d dy = _mm256_permute2f128_pd(t1, t3, 0x20);
-        const __m256d dz = _mm256_permute2f128_pd(t0, t2, 0x31);
+        __m256d dx, dy, dz;
+        transpose3(d0, d1, d2, d3, &dx, &dy, &dz);
         const __m256d r2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
                                          _mm256_mul_pd(dz, dz));
-        /* records [k l0 lcrit (j, ext)] -> k, l0, lcrit of the four springs */
-        const __m256d s0 = _mm256_loadu_pd(&p[0].k), s1 = _mm256_loadu_pd(&p[1].k);
-        const __m256d s2 = _mm256_loadu_pd(&p[2].k), s3 = _mm256_loadu_pd(&p[3].k);
-        const __m256d u01 = _mm256_unpacklo_pd(s0, s1), u23 = _mm256_unpacklo_pd(s2, s3);
-        const __m256d h01 = _mm256_unpackhi_pd(s0, s1), h23 = _mm256_unpackhi_pd(s2, s3);
-        const __m256d kk = _mm256_permute2f128_pd(u01, u23, 0x20);
-        const __m256d lc = _mm256_permute2f128_pd(u01, u23, 0x31);
-        const __m256d l0 = _mm256_permute2f128_pd(h01, h23, 0x20);
+        __m256d kk, l0, lc;
+        spring_params(p, &kk, &l0, &lc);
         const __m256d r = _mm256_sqrt_pd(r2);
         const __m256d g = _mm256_div_pd(_mm256_mul_pd(kk, _mm256_sub_pd(r, l0)), r);
         const int brk = _mm256_movemask_pd(_mm256_cmp_pd(r, lc, _CMP_GT_OQ));
@@ -174,10 +191,10 @@ __attribute__((target("avx2"))) uint32_t sf__sim_rows_avx2(sf_sim_t *s, sf__bloc
                     cand[nc++] = q + e;
                     if (predrift) sf__sim_defer_pair(defer, si[q + e], p[e].j, hi);
                 }
-        add_pair(f, a0, j0, hi, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0x00), d0));
-        add_pair(f, a1, j1, hi, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0x55), d1));
-        add_pair(f, a2, j2, hi, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0xaa), d2));
-        add_pair(f, a3, j3, hi, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0xff), d3));
+        add_pair(f, a0, j0, hi, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0x00), d0), last);
+        add_pair(f, a1, j1, hi, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0x55), d1), last);
+        add_pair(f, a2, j2, hi, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0xaa), d2), last);
+        add_pair(f, a3, j3, hi, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0xff), d3), last);
     }
     for (; q < qend; q++) { /* the block's last springs, one at a time (same operations) */
         const sf__spring *p = sp + q;
@@ -193,12 +210,97 @@ __attribute__((target("avx2"))) uint32_t sf__sim_rows_avx2(sf_sim_t *s, sf__bloc
             cand[nc++] = q;
             if (predrift) sf__sim_defer_pair(defer, a, j, hi);
         }
-        add_pair(f, a, j, hi, _mm256_mul_pd(_mm256_set1_pd(g), d));
+        add_pair(f, a, j, hi, _mm256_mul_pd(_mm256_set1_pd(g), d), last);
     }
     /* the nodes' forces are complete: the fused half kick (and the next drift) */
     if (hkick != 0.0) bad = kick_nodes(s, lo, hi, hkick, predrift);
     B->pre_bad = (uint32_t)bad;
     return nc;
+}
+
+__attribute__((target("avx2"))) uint32_t sf__sim_rows_avx2(sf_sim_t *s, sf__block *B,
+                                                          uint32_t *cand, double hkick,
+                                                          int predrift)
+{
+    return B->hi == s->n ? rows(s, B, cand, hkick, predrift, 1)
+                         : rows(s, B, cand, hkick, predrift, 0);
+}
+
+/* The damped loop (dashpots along the springs, sf_sim_step.c block_springs with
+ * damped): the same flat loop, four springs at a time, with the relative velocity
+ * w = v_j - v_i of each spring; each lane does the scalar operations in the scalar
+ * order: dvd = (wx dx + wy dy) + wz dz, gd = (c dvd) / (r r), g = (k (r - l0)) / r + gd,
+ * fd_i += gd d, fd_j -= gd d, f_i += g d, f_j -= g d. No fused kick (the damped kick
+ * books the dashpots' work and runs in a pass of its own). */
+AVX2 void damped_pair(sf_sim_t *s, uint32_t a, uint32_t j, uint32_t hi, __m256d g, __m256d gd,
+                      __m256d d, const int last)
+{
+    add_pair(s->fd, a, j, hi, _mm256_mul_pd(gd, d), last);
+    add_pair(s->f, a, j, hi, _mm256_mul_pd(g, d), last);
+}
+
+AVX2 uint32_t rows_damped(sf_sim_t *s, sf__block *B, uint32_t *cand, const int last)
+{
+    const double *restrict x = s->x, *restrict v = s->v, *restrict c = s->c;
+    const __m256i xyz = _mm256_set_epi64x(0, -1, -1, -1);
+    const sf__spring *restrict sp = s->sp;
+    const uint32_t *restrict si = s->si;
+    const uint32_t hi = B->hi, qend = s->row[hi];
+    uint32_t nc = 0, q = s->row[B->lo];
+#define SF_DIFF(y, a, j) _mm256_sub_pd(_mm256_maskload_pd((y) + 3 * (size_t)(j), xyz), \
+                                       _mm256_maskload_pd((y) + 3 * (size_t)(a), xyz))
+    for (; q + 4 <= qend; q += 4) {
+        const sf__spring *p = sp + q;
+        const uint32_t a0 = si[q], a1 = si[q + 1], a2 = si[q + 2], a3 = si[q + 3];
+        const uint32_t j0 = p[0].j, j1 = p[1].j, j2 = p[2].j, j3 = p[3].j;
+        const __m256d d0 = SF_DIFF(x, a0, j0), d1 = SF_DIFF(x, a1, j1);
+        const __m256d d2 = SF_DIFF(x, a2, j2), d3 = SF_DIFF(x, a3, j3);
+        __m256d dx, dy, dz, wx, wy, wz, kk, l0, lc;
+        transpose3(d0, d1, d2, d3, &dx, &dy, &dz);
+        transpose3(SF_DIFF(v, a0, j0), SF_DIFF(v, a1, j1), SF_DIFF(v, a2, j2),
+                   SF_DIFF(v, a3, j3), &wx, &wy, &wz);
+        const __m256d r2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+                                         _mm256_mul_pd(dz, dz));
+        const __m256d dvd = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(wx, dx), _mm256_mul_pd(wy, dy)),
+                                          _mm256_mul_pd(wz, dz));
+        spring_params(p, &kk, &l0, &lc);
+        const __m256d r = _mm256_sqrt_pd(r2);
+        const __m256d gd = _mm256_div_pd(_mm256_mul_pd(_mm256_loadu_pd(c + q), dvd),
+                                         _mm256_mul_pd(r, r));
+        const __m256d g = _mm256_add_pd(_mm256_div_pd(_mm256_mul_pd(kk, _mm256_sub_pd(r, l0)), r), gd);
+        const int brk = _mm256_movemask_pd(_mm256_cmp_pd(r, lc, _CMP_GT_OQ));
+        if (__builtin_expect(brk != 0, 0))
+            for (uint32_t e = 0; e < 4; e++)
+                if (brk >> e & 1) cand[nc++] = q + e;
+#define SF_LANE(e) _mm256_permute4x64_pd(g, 0x55 * (e)), _mm256_permute4x64_pd(gd, 0x55 * (e))
+        damped_pair(s, a0, j0, hi, SF_LANE(0), d0, last);
+        damped_pair(s, a1, j1, hi, SF_LANE(1), d1, last);
+        damped_pair(s, a2, j2, hi, SF_LANE(2), d2, last);
+        damped_pair(s, a3, j3, hi, SF_LANE(3), d3, last);
+#undef SF_LANE
+    }
+    for (; q < qend; q++) { /* the block's last springs, one at a time (same operations) */
+        const sf__spring *p = sp + q;
+        const uint32_t a = si[q], j = p->j;
+        const __m256d d = SF_DIFF(x, a, j), w = SF_DIFF(v, a, j);
+        double dd[4], ww[4];
+        _mm256_storeu_pd(dd, d);
+        _mm256_storeu_pd(ww, w);
+        const double r = _mm_cvtsd_f64(_mm_sqrt_pd(_mm_set_sd(dd[0] * dd[0] + dd[1] * dd[1] + dd[2] * dd[2])));
+        const double dvd = ww[0] * dd[0] + ww[1] * dd[1] + ww[2] * dd[2];
+        const double gd = c[q] * dvd / (r * r);
+        const double g = p->k * (r - p->l0) / r + gd;
+        if (__builtin_expect(r > p->lcrit, 0)) cand[nc++] = q;
+        damped_pair(s, a, j, hi, _mm256_set1_pd(g), _mm256_set1_pd(gd), d, last);
+    }
+#undef SF_DIFF
+    return nc;
+}
+
+__attribute__((target("avx2"))) uint32_t sf__sim_rows_damped_avx2(sf_sim_t *s, sf__block *B,
+                                                                 uint32_t *cand)
+{
+    return B->hi == s->n ? rows_damped(s, B, cand, 1) : rows_damped(s, B, cand, 0);
 }
 
 #else /* not x86-64 with GCC/Clang: the scalar loop only */
@@ -209,6 +311,12 @@ uint32_t sf__sim_rows_avx2(sf_sim_t *s, sf__block *B, uint32_t *cand, double hki
                            int predrift)
 {
     (void)s; (void)B; (void)cand; (void)hkick; (void)predrift;
+    return 0;
+}
+
+uint32_t sf__sim_rows_damped_avx2(sf_sim_t *s, sf__block *B, uint32_t *cand)
+{
+    (void)s; (void)B; (void)cand;
     return 0;
 }
 

@@ -89,7 +89,7 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
     /* f of the block is zero here: the drift used it up (sf__sim_compute_forces clears
      * it when there was no drift) */
     if (fd)
-        for (uint32_t i = lo; i < hi; i++) fd[3 * i] = fd[3 * i + 1] = fd[3 * i + 2] = 0.0;
+        for (uint32_t i = lo; i < hi; i++) fd[4 * i] = fd[4 * i + 1] = fd[4 * i + 2] = 0.0;
     /* springs from lower blocks, in spring order: only the reaction on our node j */
     for (uint32_t p = B->in_lo; p < B->in_hi; p++) {
         const uint32_t q = s->in_sp[p], i = s->si[q], j = sp[q].j;
@@ -102,22 +102,24 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
                                (v[3 * j + 2] - v[3 * i + 2]) * dz;
             const double gd = c[q] * dvd / (r * r);
             g += gd;
-            fd[3 * j] -= gd * dx;
-            fd[3 * j + 1] -= gd * dy;
-            fd[3 * j + 2] -= gd * dz;
+            fd[4 * j] -= gd * dx;
+            fd[4 * j + 1] -= gd * dy;
+            fd[4 * j + 2] -= gd * dz;
         }
         f[4 * j] -= g * dx;
         f[4 * j + 1] -= g * dy;
         f[4 * j + 2] -= g * dz;
     }
-    if (!damped && s->simd) return sf__sim_rows_avx2(s, B, cand, hkick, predrift);
+    if (s->simd)
+        return damped ? sf__sim_rows_damped_avx2(s, B, cand)
+                      : sf__sim_rows_avx2(s, B, cand, hkick, predrift);
     for (uint32_t i = lo; i < hi; i++) {
         const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
         double fx = f[4 * i], fy = f[4 * i + 1], fz = f[4 * i + 2];
         double vxi = 0, vyi = 0, vzi = 0, dfx = 0, dfy = 0, dfz = 0;
         if (damped) {
             vxi = v[3 * i]; vyi = v[3 * i + 1]; vzi = v[3 * i + 2];
-            dfx = fd[3 * i]; dfy = fd[3 * i + 1]; dfz = fd[3 * i + 2];
+            dfx = fd[4 * i]; dfy = fd[4 * i + 1]; dfz = fd[4 * i + 2];
         }
         const uint32_t qe = row[i + 1];
         for (uint32_t q = row[i]; q < qe; q++) {
@@ -125,7 +127,7 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
              * computation per component (it may wrap), about 20% of the loop */
             const uint32_t j = sp[q].j;
             const double *xj = x + 3 * (size_t)j, *vj = v + 3 * (size_t)j;
-            double *fj = f + 4 * (size_t)j, *fdj = damped ? fd + 3 * (size_t)j : NULL;
+            double *fj = f + 4 * (size_t)j, *fdj = damped ? fd + 4 * (size_t)j : NULL;
             const double dx = xj[0] - xi, dy = xj[1] - yi, dz = xj[2] - zi;
             const double r = sqrt(dx * dx + dy * dy + dz * dz);
             double g = sp[q].k * (r - sp[q].l0) / r;
@@ -155,7 +157,7 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
                 if (predrift) sf__sim_defer_pair(defer, i, j, hi);
             }
         }
-        if (damped) { fd[3 * i] = dfx; fd[3 * i + 1] = dfy; fd[3 * i + 2] = dfz; }
+        if (damped) { fd[4 * i] = dfx; fd[4 * i + 1] = dfy; fd[4 * i + 2] = dfz; }
         f[4 * i] = fx;
         f[4 * i + 1] = fy;
         f[4 * i + 2] = fz;
@@ -181,7 +183,7 @@ static void block_node_forces(sf_sim_t *s, const sf__block *B)
     for (uint32_t i = B->lo; i < B->hi; i++) {
         double *fi = s->f + 4 * i, *vi = s->v + 3 * i;
         if (gam > 0) {
-            double gm = gam * s->m[i], *di = s->fd + 3 * i;
+            double gm = gam * s->m[i], *di = s->fd + 4 * i;
             for (int d = 0; d < 3; d++) {
                 fi[d] -= gm * vi[d];
                 di[d] -= gm * vi[d];
@@ -437,7 +439,7 @@ static void damped_kick(sf_sim_t *s, const sf__block *B)
         double w = 0;
         for (int d = 0; d < 3; d++) {
             double v0 = s->v[3 * i + d], v1 = v0 + a * s->f[4 * i + d];
-            w += s->fd[3 * i + d] * (v0 + v1);
+            w += s->fd[4 * i + d] * (v0 + v1);
             s->v[3 * i + d] = v1;
         }
         s->dloss[i] -= 0.5 * h * w;

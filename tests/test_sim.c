@@ -685,11 +685,12 @@ START_TEST(bad_files)
 }
 END_TEST
 
-/* Reference velocity Verlet for an undamped network: the library's results must be
- * bitwise those of this plain loop whatever kernel the CPU selects (AVX2 or scalar) and
- * whatever the thread count: each spring's g = k (r - l0)/r with
- * r = sqrt((dx dx + dy dy) + dz dz), added to each node's force in spring order (pairs
- * sorted by (lower, upper) node), from 0.0. */
+/* Reference velocity Verlet: the library's results must be bitwise those of this plain
+ * loop whatever kernel the CPU selects (AVX2 or scalar) and whatever the thread count:
+ * each spring's g = k (r - l0)/r with r = sqrt((dx dx + dy dy) + dz dz), plus with
+ * dashpots (c != NULL) (c dvd) / (r r), dvd = ((vjx - vix) dx + (vjy - viy) dy) +
+ * (vjz - viz) dz, added to each node's force in spring order (pairs sorted by (lower,
+ * upper) node), from 0.0. */
 static int cmp_u64(const void *a, const void *b)
 {
     uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
@@ -697,7 +698,8 @@ static int cmp_u64(const void *a, const void *b)
 }
 
 static void reference_forces(size_t n, size_t ne, const uint64_t *pairs, const double *k,
-                             const double *l0, const double *x, double *f)
+                             const double *l0, const double *c, const double *x,
+                             const double *v, double *f)
 {
     for (size_t i = 0; i < 3 * n; i++) f[i] = 0.0;
     for (size_t q = 0; q < ne; q++) {
@@ -705,6 +707,11 @@ static void reference_forces(size_t n, size_t ne, const uint64_t *pairs, const d
         double dx = x[3 * j] - x[3 * i], dy = x[3 * j + 1] - x[3 * i + 1], dz = x[3 * j + 2] - x[3 * i + 2];
         double r = sqrt(dx * dx + dy * dy + dz * dz);
         double g = k[e] * (r - l0[e]) / r;
+        if (c) {
+            double dvd = (v[3 * j] - v[3 * i]) * dx + (v[3 * j + 1] - v[3 * i + 1]) * dy +
+                         (v[3 * j + 2] - v[3 * i + 2]) * dz;
+            g += c[e] * dvd / (r * r);
+        }
         f[3 * i] += g * dx; f[3 * i + 1] += g * dy; f[3 * i + 2] += g * dz;
         f[3 * j] -= g * dx; f[3 * j + 1] -= g * dy; f[3 * j + 2] -= g * dz;
     }
@@ -727,14 +734,25 @@ START_TEST(kernel_matches_plain_loop)
         pairs[2 * e + 1] = e;
     }
     qsort(pairs, ne, 2 * sizeof *pairs, cmp_u64);
+    /* _i: bit 0 two threads, bit 1 dashpots (zeta = 0.5: the damped kernel) */
+    const double zeta = (_i & 2) ? 0.5 : 0.0;
+    double *c = NULL;
+    if (zeta > 0) {
+        c = malloc(sizeof *c * ne);
+        for (size_t q = 0; q < ne; q++) {
+            size_t e = pairs[2 * q + 1];
+            double mi = area[pairs[2 * q] >> 32], mj = area[(uint32_t)pairs[2 * q]];
+            c[e] = zeta * 2.0 * sqrt(k[e] * mi * mj / (mi + mj));
+        }
+    }
     sf_sim_network net = {.struct_size = sizeof net, .n_nodes = (uint32_t)n,
                           .n_springs = (uint32_t)ne, .positions = x0, .masses = area,
                           .springs = sp, .rest_lengths = l0s, .stiffness = k};
     sf_sim_options o = opts();
-    o.zeta = 0;
+    o.zeta = zeta;
     o.v0 = 0.05;
     o.eps_c = 1; /* nothing breaks */
-    o.threads = 1 + (uint32_t)_i;
+    o.threads = 1 + (uint32_t)(_i & 1);
     sf_sim_t *s = NULL;
     SF_ASSERT_OK(sf_sim_create_network(&s, &net, &o));
     double *x = malloc(sizeof *x * 3 * n), *v = malloc(sizeof *v * 3 * n), *f = malloc(sizeof *f * 3 * n);
@@ -742,14 +760,14 @@ START_TEST(kernel_matches_plain_loop)
     memcpy(v, sf_sim_velocities(s, NULL), sizeof *v * 3 * n);
     const double dt = sf_sim_dt(s), h = 0.5 * dt;
     const int steps = 30;
-    reference_forces(n, ne, pairs, k, l0s, x, f);
+    reference_forces(n, ne, pairs, k, l0s, c, x, v, f);
     for (int t = 0; t < steps; t++) {
         for (size_t i = 0; i < n; i++)
             for (int d = 0; d < 3; d++) {
                 v[3 * i + d] += h * (1.0 / area[i]) * f[3 * i + d];
                 x[3 * i + d] += dt * v[3 * i + d];
             }
-        reference_forces(n, ne, pairs, k, l0s, x, f);
+        reference_forces(n, ne, pairs, k, l0s, c, x, v, f);
         for (size_t i = 0; i < n; i++)
             for (int d = 0; d < 3; d++) v[3 * i + d] += h * (1.0 / area[i]) * f[3 * i + d];
     }
@@ -759,7 +777,7 @@ START_TEST(kernel_matches_plain_loop)
     ck_assert_msg(memcmp(v, sf_sim_velocities(s, NULL), sizeof *v * 3 * n) == 0, "velocities differ");
     /* and the motion is not trivial */
     ck_assert(fabs(x[0] - x0[0]) > 1e-4 * fabs(dt));
-    free(x); free(v); free(f); free(k); free(l0s); free(pairs);
+    free(x); free(v); free(f); free(k); free(l0s); free(pairs); free(c);
     sf_sim_free(s);
     sf_mesh_free(m);
 }
@@ -846,7 +864,7 @@ Suite *sf_sim_suite(void)
     tcase_add_test(c, wall_bounce);
     tcase_add_loop_test(c, threads_bitwise_identical, 0, 2);
     tcase_add_loop_test(c, checkpoint_resume_identical, 0, 2);
-    tcase_add_loop_test(c, kernel_matches_plain_loop, 0, 2);
+    tcase_add_loop_test(c, kernel_matches_plain_loop, 0, 4);
     tcase_add_loop_test(c, one_call_equals_single_steps, 0, 4);
     tcase_add_test(c, cancel_and_resume);
     tcase_add_test(c, run_stops_after_quiet_time);
