@@ -355,7 +355,7 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
         if (xi[2] < s->z_wall) s->z_wall = xi[2];
     }
     s->z_wall = opt->wall ? s->z_wall - opt->wall_gap : -INFINITY;
-    s->fused_ok = !s->c && !s->nh && !(opt->p0 > 0);
+    s->fused_ok = !s->nh && !(opt->p0 > 0);
     s->simd = sf__sim_have_avx2();
     s->t_last_break = 0;
     sf__sim_compute_forces(s, 0);

@@ -127,8 +127,10 @@ void sf__sim_compute_forces(sf_sim_t *s, int advanced);
  * written to cand. Only call when sf__sim_have_avx2(). */
 uint32_t sf__sim_rows_avx2(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkick,
                            int predrift);
-/* The same for the damped loop (dashpots; no fused kick): f and fd as the scalar loop. */
-uint32_t sf__sim_rows_damped_avx2(sf_sim_t *s, sf__block *B, uint32_t *cand);
+/* The same for the damped loop (dashpots): f and fd as the scalar loop, then the fused
+ * damped kick (and drift) when hkick != 0. */
+uint32_t sf__sim_rows_damped_avx2(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkick,
+                                  int predrift);
 int sf__sim_have_avx2(void);
 void sf__sim_unload_fresh(sf_sim_t *s);
 int sf__sim_output_step(sf_sim_t *s);
@@ -148,6 +150,34 @@ static inline int sf__sim_drift_node(double *restrict x, double *restrict v, dou
     v[0] += a * fx;
     v[1] += a * fy;
     v[2] += a * fz;
+    x[0] += dt * v[0];
+    x[1] += dt * v[1];
+    x[2] += dt * v[2];
+    return !((fabs(x[0]) <= xl) & (fabs(x[1]) <= xl) & (fabs(x[2]) <= xl));
+}
+
+/* The damped half kick of one node (a = h/m, h = dt/2): v1 = v0 + a f; a kick changes
+ * the kinetic energy by h F . (v0 + v1) / 2, so that term of the damping force fd is
+ * the energy the damping removed (booked in dloss). Used by the separate kick and inside
+ * the force loop, so both give the same bits. */
+static inline void sf__sim_damped_kick_node(double *restrict v, const double *restrict f,
+                                            const double *restrict fd, double a, double h,
+                                            double *restrict dloss)
+{
+    double w = 0;
+    for (int d = 0; d < 3; d++) {
+        const double v0 = v[d], v1 = v0 + a * f[d];
+        w += fd[d] * (v0 + v1);
+        v[d] = v1;
+    }
+    *dloss -= 0.5 * h * w;
+}
+
+/* The drift x += dt v of one node after its kick; nonzero if it diverged (as
+ * sf__sim_drift_node). */
+static inline int sf__sim_drift_only(double *restrict x, const double *restrict v, double dt,
+                                     double xl)
+{
     x[0] += dt * v[0];
     x[1] += dt * v[1];
     x[2] += dt * v[2];

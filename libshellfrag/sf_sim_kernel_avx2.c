@@ -1,6 +1,7 @@
 /*
- * The undamped spring loop with AVX2 (x86-64, chosen at run time), four springs at a
- * time in spring order, on the [n][3] positions and the padded [n][4] forces.
+ * The spring loops with AVX2 (x86-64, chosen at run time), four springs at a time in
+ * spring order, on the [n][3] positions (and velocities) and the padded [n][4] forces:
+ * the undamped loop (with the fused half kick and drift) and the damped one (dashpots).
  *
  * Why this shape (measured on the AMD EPYC this was tuned on, bench/sim_speed):
  * - The divider does one vector sqrt or divide as fast as one scalar one (about 8 and
@@ -27,7 +28,9 @@
 
 #include "sf_sim_internal.h"
 
-#if defined(__x86_64__) && defined(__GNUC__)
+/* SF_SCALAR_ONLY (a CI build) compiles the scalar loop only, as on a CPU without AVX2, so
+ * that its results are tested on this machine too. */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(SF_SCALAR_ONLY)
 #include <immintrin.h>
 
 int sf__sim_have_avx2(void)
@@ -239,7 +242,59 @@ AVX2 void damped_pair(sf_sim_t *s, uint32_t a, uint32_t j, uint32_t hi, __m256d 
     add_pair(s->f, a, j, hi, _mm256_mul_pd(g, d), last);
 }
 
-AVX2 uint32_t rows_damped(sf_sim_t *s, sf__block *B, uint32_t *cand, const int last)
+/* The damped half kick of one node in registers: v1 = v0 + a f lane by lane, then
+ * w = ((0 + p0) + p1) + p2 with p = fd (v0 + v1) and dloss -= (0.5 h) w, as
+ * sf__sim_damped_kick_node does with scalars. */
+AVX2 __m256d damped_kick_vec(__m256d v0, __m256d f, __m256d fd, __m256d a, double h,
+                             double *dloss)
+{
+    const __m256d v1 = _mm256_add_pd(v0, _mm256_mul_pd(a, f));
+    const __m256d p = _mm256_mul_pd(fd, _mm256_add_pd(v0, v1));
+    const __m128d lo = _mm256_castpd256_pd128(p);
+    double w = 0.0;
+    w += _mm_cvtsd_f64(lo);
+    w += _mm_cvtsd_f64(_mm_unpackhi_pd(lo, lo));
+    w += _mm_cvtsd_f64(_mm256_extractf128_pd(p, 1));
+    *dloss -= 0.5 * h * w;
+    return v1;
+}
+
+/* lanes 0-2 of a vector to a [3] array: two stores (a masked store is slow on AMD) */
+AVX2 void store3(double *p, __m256d a)
+{
+    _mm_storeu_pd(p, _mm256_castpd256_pd128(a));
+    _mm_store_sd(p + 2, _mm256_extractf128_pd(a, 1));
+}
+
+/* The damped half kick of nodes [lo, hi) and, with predrift, the next step's kick and
+ * drift of the nodes without a defer flag, node by node, everything in registers (a
+ * vector reload of values just stored one by one would wait for the stores). */
+AVX2 int kick_nodes_damped(sf_sim_t *s, uint32_t lo, uint32_t hi, double hkick, int predrift)
+{
+    const __m256i xyz = _mm256_set_epi64x(0, -1, -1, -1);
+    const __m256d dt = _mm256_set1_pd(s->dt), xl = _mm256_set1_pd(s->x_limit);
+    const __m256d sign = _mm256_set1_pd(-0.0);
+    int bad = 0;
+    for (uint32_t i = lo; i < hi; i++) {
+        double *fi = s->f + 4 * (size_t)i, *vi = s->v + 3 * (size_t)i, *xi = s->x + 3 * (size_t)i;
+        const __m256d f = _mm256_load_pd(fi), fd = _mm256_loadu_pd(s->fd + 4 * (size_t)i);
+        const __m256d a = _mm256_set1_pd(hkick * s->inv_m[i]);
+        __m256d v = damped_kick_vec(_mm256_maskload_pd(vi, xyz), f, fd, a, hkick, s->dloss + i);
+        if (predrift && !s->defer[i]) {
+            v = damped_kick_vec(v, f, fd, a, hkick, s->dloss + i);
+            const __m256d x = _mm256_add_pd(_mm256_maskload_pd(xi, xyz), _mm256_mul_pd(dt, v));
+            store3(xi, x);
+            /* |x| <= x_limit in lanes 0-2 (lane 3 is 0), false for NaN */
+            bad |= (_mm256_movemask_pd(_mm256_cmp_pd(_mm256_andnot_pd(sign, x), xl, _CMP_LE_OQ)) & 7) != 7;
+            _mm256_store_pd(fi, _mm256_setzero_pd()); /* used up */
+        }
+        store3(vi, v);
+    }
+    return bad;
+}
+
+AVX2 uint32_t rows_damped(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkick, int predrift,
+                          const int last)
 {
     const double *restrict x = s->x, *restrict v = s->v, *restrict c = s->c;
     const __m256i xyz = _mm256_set_epi64x(0, -1, -1, -1);
@@ -271,7 +326,10 @@ AVX2 uint32_t rows_damped(sf_sim_t *s, sf__block *B, uint32_t *cand, const int l
         const int brk = _mm256_movemask_pd(_mm256_cmp_pd(r, lc, _CMP_GT_OQ));
         if (__builtin_expect(brk != 0, 0))
             for (uint32_t e = 0; e < 4; e++)
-                if (brk >> e & 1) cand[nc++] = q + e;
+                if (brk >> e & 1) {
+                    cand[nc++] = q + e;
+                    if (predrift) sf__sim_defer_pair(s->defer, si[q + e], p[e].j, hi);
+                }
 #define SF_LANE(e) _mm256_permute4x64_pd(g, 0x55 * (e)), _mm256_permute4x64_pd(gd, 0x55 * (e))
         damped_pair(s, a0, j0, hi, SF_LANE(0), d0, last);
         damped_pair(s, a1, j1, hi, SF_LANE(1), d1, last);
@@ -290,20 +348,27 @@ AVX2 uint32_t rows_damped(sf_sim_t *s, sf__block *B, uint32_t *cand, const int l
         const double dvd = ww[0] * dd[0] + ww[1] * dd[1] + ww[2] * dd[2];
         const double gd = c[q] * dvd / (r * r);
         const double g = p->k * (r - p->l0) / r + gd;
-        if (__builtin_expect(r > p->lcrit, 0)) cand[nc++] = q;
+        if (__builtin_expect(r > p->lcrit, 0)) {
+            cand[nc++] = q;
+            if (predrift) sf__sim_defer_pair(s->defer, a, j, hi);
+        }
         damped_pair(s, a, j, hi, _mm256_set1_pd(g), _mm256_set1_pd(gd), d, last);
     }
 #undef SF_DIFF
+    /* the nodes' forces are complete: the fused damped kick (and the next drift) */
+    B->pre_bad = hkick != 0.0 ? (uint32_t)kick_nodes_damped(s, B->lo, hi, hkick, predrift) : 0;
     return nc;
 }
 
 __attribute__((target("avx2"))) uint32_t sf__sim_rows_damped_avx2(sf_sim_t *s, sf__block *B,
-                                                                 uint32_t *cand)
+                                                                 uint32_t *cand, double hkick,
+                                                                 int predrift)
 {
-    return B->hi == s->n ? rows_damped(s, B, cand, 1) : rows_damped(s, B, cand, 0);
+    return B->hi == s->n ? rows_damped(s, B, cand, hkick, predrift, 1)
+                         : rows_damped(s, B, cand, hkick, predrift, 0);
 }
 
-#else /* not x86-64 with GCC/Clang: the scalar loop only */
+#else /* not x86-64 with GCC/Clang, or SF_SCALAR_ONLY: the scalar loop only */
 
 int sf__sim_have_avx2(void) { return 0; }
 
@@ -314,9 +379,10 @@ uint32_t sf__sim_rows_avx2(sf_sim_t *s, sf__block *B, uint32_t *cand, double hki
     return 0;
 }
 
-uint32_t sf__sim_rows_damped_avx2(sf_sim_t *s, sf__block *B, uint32_t *cand)
+uint32_t sf__sim_rows_damped_avx2(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkick,
+                                  int predrift)
 {
-    (void)s; (void)B; (void)cand;
+    (void)s; (void)B; (void)cand; (void)hkick; (void)predrift;
     return 0;
 }
 

@@ -111,7 +111,7 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
         f[4 * j + 2] -= g * dz;
     }
     if (s->simd)
-        return damped ? sf__sim_rows_damped_avx2(s, B, cand)
+        return damped ? sf__sim_rows_damped_avx2(s, B, cand, hkick, predrift)
                       : sf__sim_rows_avx2(s, B, cand, hkick, predrift);
     for (uint32_t i = lo; i < hi; i++) {
         const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
@@ -161,7 +161,15 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
         f[4 * i] = fx;
         f[4 * i + 1] = fy;
         f[4 * i + 2] = fz;
-        if (hkick != 0.0) {
+        if (hkick != 0.0 && damped) { /* fused with dashpots: one thread only (one_step) */
+            const double a = hkick * s->inv_m[i];
+            sf__sim_damped_kick_node(v + 3 * i, f + 4 * i, fd + 4 * i, a, hkick, s->dloss + i);
+            if (predrift && !defer[i]) {
+                sf__sim_damped_kick_node(v + 3 * i, f + 4 * i, fd + 4 * i, a, hkick, s->dloss + i);
+                bad |= sf__sim_drift_only(x + 3 * i, v + 3 * i, dt, xl);
+                f[4 * i] = f[4 * i + 1] = f[4 * i + 2] = 0.0; /* used up */
+            }
+        } else if (hkick != 0.0) {
             const double a = hkick * s->inv_m[i];
             v[3 * i] += a * fx;
             v[3 * i + 1] += a * fy;
@@ -414,7 +422,9 @@ static void serial_forces(sf_sim_t *s, int advanced)
 static void block_forces(sf_sim_t *s, int b, double hkick, int predrift)
 {
     sf__block *B = s->blk + b;
-    if (s->c) B->n_cand = block_springs(s, B, 1, 0.0, 0);
+    if (s->c && hkick != 0.0 && predrift) B->n_cand = block_springs(s, B, 1, hkick, 1);
+    else if (s->c && hkick != 0.0) B->n_cand = block_springs(s, B, 1, hkick, 0);
+    else if (s->c) B->n_cand = block_springs(s, B, 1, 0.0, 0);
     else if (hkick != 0.0 && predrift) B->n_cand = block_springs(s, B, 0, hkick, 1);
     else if (hkick != 0.0) B->n_cand = block_springs(s, B, 0, hkick, 0);
     else B->n_cand = block_springs(s, B, 0, 0.0, 0);
@@ -434,16 +444,9 @@ void sf__sim_compute_forces(sf_sim_t *s, int advanced)
 static void damped_kick(sf_sim_t *s, const sf__block *B)
 {
     const double h = 0.5 * s->dt;
-    for (uint32_t i = B->lo; i < B->hi; i++) {
-        const double a = h * s->inv_m[i];
-        double w = 0;
-        for (int d = 0; d < 3; d++) {
-            double v0 = s->v[3 * i + d], v1 = v0 + a * s->f[4 * i + d];
-            w += s->fd[4 * i + d] * (v0 + v1);
-            s->v[3 * i + d] = v1;
-        }
-        s->dloss[i] -= 0.5 * h * w;
-    }
+    for (uint32_t i = B->lo; i < B->hi; i++)
+        sf__sim_damped_kick_node(s->v + 3 * i, s->f + 4 * i, s->fd + 4 * i, h * s->inv_m[i], h,
+                                 s->dloss + i);
 }
 
 /* Half kick and drift of one block, with the divergence check (sf__sim_drift_node). */
@@ -458,12 +461,10 @@ static void block_drift(sf_sim_t *s, int b)
     if (s->fd) {
         /* the kick (which also books the damping work) is done: drift only */
         damped_kick(s, B);
-        for (uint32_t i = B->lo; i < B->hi; i++)
-            for (int d = 0; d < 3; d++) {
-                x[3 * i + d] += dt * v[3 * i + d];
-                f[4 * i + d] = 0.0;
-                bad |= !(fabs(x[3 * i + d]) <= xl);
-            }
+        for (uint32_t i = B->lo; i < B->hi; i++) {
+            bad |= sf__sim_drift_only(x + 3 * i, v + 3 * i, dt, xl);
+            f[4 * i] = f[4 * i + 1] = f[4 * i + 2] = 0.0;
+        }
     } else {
         for (uint32_t i = B->lo; i < B->hi; i++) {
             bad |= sf__sim_drift_node(x + 3 * i, v + 3 * i, f[4 * i], f[4 * i + 1], f[4 * i + 2],
@@ -476,7 +477,7 @@ static void block_drift(sf_sim_t *s, int b)
 
 /* The drift after a force loop that drifted the other nodes already (s->predrifted):
  * only the flagged nodes (block boundary, break candidates, see one_step), with the
- * forces as the breaks left them. Undamped, no pressure: no xprev, no fd. */
+ * forces as the breaks left them. No pressure: no xprev. */
 static void block_drift_deferred(sf_sim_t *s, int b)
 {
     sf__block *B = s->blk + b;
@@ -491,8 +492,13 @@ static void block_drift_deferred(sf_sim_t *s, int b)
         }
         if (!s->defer[i]) continue;
         double *fi = s->f + 4 * i;
-        bad |= sf__sim_drift_node(s->x + 3 * i, s->v + 3 * i, fi[0], fi[1], fi[2],
-                                  h * s->inv_m[i], dt, xl);
+        if (s->fd) {
+            sf__sim_damped_kick_node(s->v + 3 * i, fi, s->fd + 4 * i, h * s->inv_m[i], h, s->dloss + i);
+            bad |= sf__sim_drift_only(s->x + 3 * i, s->v + 3 * i, dt, xl);
+        } else {
+            bad |= sf__sim_drift_node(s->x + 3 * i, s->v + 3 * i, fi[0], fi[1], fi[2],
+                                      h * s->inv_m[i], dt, xl);
+        }
         fi[0] = fi[1] = fi[2] = 0.0;
         if (s->defer[i] == 1) s->defer[i] = 0;
     }
@@ -555,7 +561,11 @@ static void block_kick(sf_sim_t *s, int b)
  * has no branch at row ends), with the same flags. */
 static int one_step(sf_sim_t *s, int predrift)
 {
-    const int fused = s->fused_ok && !(s->opt.gamma > 0) && !(s->kwall > 0);
+    /* with dashpots on one thread only: the incoming cross springs of a block read the
+     * velocities of the other block's boundary nodes, which a fused kick would change
+     * while they are read */
+    const int fused = s->fused_ok && !(s->opt.gamma > 0) && !(s->kwall > 0) &&
+                      (!s->c || s->nthreads == 1);
     const double hkick = fused ? 0.5 * s->dt : 0.0;
     const int pre = fused && predrift, drifted = s->predrifted;
     const int T = s->nthreads;
