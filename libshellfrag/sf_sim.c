@@ -127,7 +127,7 @@ size_t sf_sim_memory_bytes(const sf_sim_t *s)
     if (!s) return 0;
     size_t n = s->n, e = s->ne, t = s->nt, h = s->nh;
     size_t b = sizeof *s + n * 8 * (3 * 4 + 3) + n * (8 + 1) /* f padding, defer */ + (n + 1) * 4 + e * (sizeof(sf__spring) + 8 + 8 + 4 + 4 + 4 + 1);
-    if (s->xprev) b += n * 24;
+    if (s->xprev) b += n * 24 + e; /* and sp_on */
     if (s->c) b += e * 8;
     if (s->fd) b += n * 32;
     if (s->hinge_of) b += e * 12;

@@ -17,7 +17,7 @@ void sf_sim_free(sf_sim_t *s)
     if (!s) return;
     void *p[] = {s->node_arena, s->defer, s->fd, s->m, s->x0, s->dloss, s->xprev, s->row, s->sp,
                  s->k0, s->eps_th, s->c, s->si, s->int_of, s->cand, s->broken, s->hinge_of, s->sp_tri,
-                 s->tri, s->tri_sp, s->tri_on, s->hv, s->hs, s->hk, s->hth0, s->h_on, s->hcand, s->blk,
+                 s->tri, s->tri_sp, s->tri_on, s->sp_on, s->hv, s->hs, s->hk, s->hth0, s->h_on, s->hcand, s->blk,
                  s->in_sp, s->log, s->fresh_sp, s->fresh_h, s->out_dir, s->pvd_times, s->pvd_steps};
     for (size_t i = 0; i < sizeof p / sizeof p[0]; i++) free(p[i]);
     free(s);
@@ -133,6 +133,12 @@ static void time_step_limit(sf_sim_t *s)
     /* central differences with damping ratio z are stable for omega dt <= 2(sqrt(1+z^2)-z) */
     double z = s->opt.zeta + (w > 0 ? s->opt.gamma / (2.0 * w) : 0);
     s->dt_limit = w > 0 ? 2.0 / w * (sqrt(1.0 + z * z) - z) : INFINITY;
+}
+
+void sf__sim_springs_changed(sf_sim_t *s)
+{
+    if (s->sp_on)
+        for (uint32_t q = 0; q < s->ne; q++) s->sp_on[q] = s->sp[q].k > 0;
 }
 
 static int make_blocks(sf_sim_t *s)
@@ -300,6 +306,7 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
     if (opt->p0 > 0) {
         if (!nt) { rc = sf__fail(NULL, SF_EINVAL, "p0=%g needs triangles (network has none)", opt->p0); goto fail; }
         ALLOC(s->xprev, 3 * (size_t)n);
+        ALLOC(s->sp_on, ne);
     }
     if (opt->bending) {
         if (!nt) { rc = sf__fail(NULL, SF_EINVAL, "bending=1 needs triangles (network has none)"); goto fail; }
@@ -358,6 +365,7 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
     s->fused_ok = !s->nh && !(opt->p0 > 0);
     s->simd = sf__sim_have_avx2();
     s->t_last_break = 0;
+    sf__sim_springs_changed(s);
     sf__sim_compute_forces(s, 0);
     sf__sim_unload_fresh(s);
     s->forces_valid = 1;

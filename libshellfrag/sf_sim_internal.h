@@ -66,6 +66,8 @@ struct sf_sim {
     uint32_t *tri;     /* [nt][3] */
     uint32_t *tri_sp;  /* [nt][3] internal spring ids */
     uint8_t *tri_on;   /* [nt] pressure acts on it at the last force evaluation */
+    uint8_t *sp_on;    /* [ne] internal order: k > 0 (unbroken), NULL without pressure: the
+                          pressure test of a triangle reads 1 byte per spring, not a record */
     /* hinges: edge (a, b), wings c (triangle a b c) and d (triangle b a d) */
     uint32_t *hv;      /* [nh][4] */
     uint32_t *hs;      /* [nh] internal spring id */
@@ -132,6 +134,9 @@ uint32_t sf__sim_rows_avx2(sf_sim_t *s, sf__block *B, uint32_t *cand, double hki
 uint32_t sf__sim_rows_damped_avx2(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkick,
                                   int predrift);
 int sf__sim_have_avx2(void);
+/* Derived per-spring data (sp_on) from the records, after they were set wholesale
+ * (build, checkpoint load). */
+void sf__sim_springs_changed(sf_sim_t *s);
 void sf__sim_unload_fresh(sf_sim_t *s);
 int sf__sim_output_step(sf_sim_t *s);
 void sf__sim_energy(const sf_sim_t *s, sf_sim_energy *e);

@@ -206,6 +206,7 @@ int sf_sim_load_buffer(sf_sim_t **out, const void *data, size_t size)
         if (s->c) s->c[q] = 0;
     }
     if (cnt != nb) BAD("checkpoint: %llu broken flags, header says %llu", (unsigned long long)cnt, (unsigned long long)nb);
+    sf__sim_springs_changed(s);
     s->n_broken = nb;
     s->n_log = 0;
     if (nl) {

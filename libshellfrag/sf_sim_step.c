@@ -206,7 +206,7 @@ static int pressure_on(const sf_sim_t *s, uint32_t t)
     if (s->opt.pressure_mode == SF_PRESSURE_PULSE) return s->t < s->opt.pulse_duration;
     if (s->opt.pressure_mode == SF_PRESSURE_INTACT) {
         const uint32_t *q = s->tri_sp + 3 * t;
-        return s->sp[q[0]].k > 0 && s->sp[q[1]].k > 0 && s->sp[q[2]].k > 0;
+        return s->sp_on[q[0]] & s->sp_on[q[1]] & s->sp_on[q[2]];
     }
     return 1;
 }
@@ -222,35 +222,48 @@ static void area_vector(const double *a, const double *b, const double *c, doubl
 
 /* Pressure forces (serial, triangle order). When the nodes moved from xprev, add the
  * exact work P0 * (volume swept by each loaded triangle moving linearly): the area
- * vector is quadratic along the path (Simpson is exact) and the centroid moves straight,
- * so on a closed surface the sum is exactly P0 * (V(t+dt) - V(t)). */
+ * vector is quadratic along the path (Simpson is exact) and the centroid moves straight
+ * (by the sum of the vertex moves / 3), so on a closed surface the sum is exactly
+ * P0 * (V(t+dt) - V(t)). Divisions are few on purpose: at about 5 cycles each they were
+ * most of a pressure step (21 per triangle; now 4). */
 static void pressure_forces(sf_sim_t *s, int advanced)
 {
     const double P = s->opt.p0;
+    const double *restrict x = s->x, *restrict xp = s->xprev;
     double work = 0;
     for (uint32_t t = 0; t < s->nt; t++) {
         const uint32_t *v = s->tri + 3 * t;
-        int on = pressure_on(s, t);
-        if (advanced && (on || s->tri_on[t])) {
-            double n0[3], nh[3], n1[3], mid[3][3], dc[3] = {0, 0, 0};
-            for (int k = 0; k < 3; k++)
-                for (int d = 0; d < 3; d++) {
-                    mid[k][d] = 0.5 * (s->xprev[3 * v[k] + d] + s->x[3 * v[k] + d]);
-                    dc[d] += (s->x[3 * v[k] + d] - s->xprev[3 * v[k] + d]) / 3.0;
-                }
-            area_vector(s->xprev + 3 * v[0], s->xprev + 3 * v[1], s->xprev + 3 * v[2], n0);
-            area_vector(mid[0], mid[1], mid[2], nh);
-            area_vector(s->x + 3 * v[0], s->x + 3 * v[1], s->x + 3 * v[2], n1);
-            double sw = 0;
-            for (int d = 0; d < 3; d++) sw += dc[d] * (n0[d] + 4.0 * nh[d] + n1[d]) / 6.0;
-            work += P * sw * 0.5 * (double)(on + s->tri_on[t]);
-        }
+        const int on = pressure_on(s, t), was_on = s->tri_on[t];
+        const int moved_on = advanced && (on || was_on);
         s->tri_on[t] = (uint8_t)on;
+        if (!on && !moved_on) continue;
+        const double *x0 = x + 3 * v[0], *x1 = x + 3 * v[1], *x2 = x + 3 * v[2];
+        double n1[3];
+        area_vector(x0, x1, x2, n1);
+        if (moved_on) {
+            const double *p0 = xp + 3 * v[0], *p1 = xp + 3 * v[1], *p2 = xp + 3 * v[2];
+            double n0[3], nh[3], mid[3][3], sw = 0;
+            for (int d = 0; d < 3; d++) {
+                mid[0][d] = 0.5 * (p0[d] + x0[d]);
+                mid[1][d] = 0.5 * (p1[d] + x1[d]);
+                mid[2][d] = 0.5 * (p2[d] + x2[d]);
+            }
+            area_vector(p0, p1, p2, n0);
+            area_vector(mid[0], mid[1], mid[2], nh);
+            for (int d = 0; d < 3; d++) {
+                const double moved = (x0[d] - p0[d]) + (x1[d] - p1[d]) + (x2[d] - p2[d]);
+                sw += moved * (n0[d] + 4.0 * nh[d] + n1[d]);
+            }
+            /* centroid move (/3) times the Simpson mean area (/6) */
+            work += P * (sw / 18.0) * 0.5 * (double)(on + was_on);
+        }
         if (!on) continue;
-        double n[3];
-        area_vector(s->x + 3 * v[0], s->x + 3 * v[1], s->x + 3 * v[2], n);
-        for (int k = 0; k < 3; k++)
-            for (int d = 0; d < 3; d++) s->f[4 * v[k] + d] += P * n[d] / 3.0;
+        for (int d = 0; d < 3; d++) {
+            const double fv = P * n1[d] / 3.0; /* a third to each vertex */
+            s->f[4 * v[0] + d] += fv;
+            s->f[4 * v[1] + d] += fv;
+            s->f[4 * v[2] + d] += fv;
+        }
     }
     s->w_press += work;
 }
@@ -329,6 +342,7 @@ static void break_spring(sf_sim_t *s, uint32_t q)
     p->k = 0;
     p->lcrit = INFINITY;
     if (s->c) s->c[q] = 0;
+    if (s->sp_on) s->sp_on[q] = 0;
     s->broken[p->ext] = 1;
     s->n_broken++;
     s->t_last_break = s->t;
