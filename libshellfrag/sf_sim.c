@@ -3,7 +3,7 @@
 
 #include "sf_sim_internal.h"
 
-_Static_assert(sizeof(sf__spring) == 32, "one spring record per half cache line");
+_Static_assert(sizeof(sf__spring) == 8, "spring record: j and ext");
 
 int sf_sim_create(sf_sim_t **out, const sf_mesh_t *mesh, const sf_sim_options *opts)
 {
@@ -126,9 +126,10 @@ size_t sf_sim_memory_bytes(const sf_sim_t *s)
 {
     if (!s) return 0;
     size_t n = s->n, e = s->ne, t = s->nt, h = s->nh;
-    size_t b = sizeof *s + n * 8 * (3 * 4 + 3) + n * (8 + 1) /* f padding, defer */ + (n + 1) * 4 + e * (sizeof(sf__spring) + 8 + 8 + 4 + 4 + 4 + 1);
+    size_t b = sizeof *s + n * 8 * (3 * 4 + 3) + n * (8 + 1) /* f padding, defer */ + (n + 1) * 4 + e * (sizeof(sf__spring) + 24 /* k l0 lcrit */ + 8 + 8 + 4 + 4 + 4 + 1);
     if (s->xprev) b += n * 24 + e; /* and sp_on */
     if (s->c) b += e * 8;
+    if (s->ends4) b += e * 8;
     if (s->fd) b += n * 32;
     if (s->hinge_of) b += e * 12;
     b += t * (12 + 12 + 1) + h * (16 + 4 + 8 + 8 + 1);

@@ -11,13 +11,11 @@
 /*
  * Springs are stored in "row" order: sorted by (i, j) with i < j, so the springs of
  * node i are the contiguous range row[i] .. row[i+1]-1 and the spring's index in that
- * order is its internal id. One 32-byte record holds everything the force loop reads.
+ * order is its internal id. Their parameters are arrays of their own (spk, spl0, splc:
+ * the SIMD kernels load four springs' values with one vector load each).
  * A broken spring has k = 0 and lcrit = +inf: no branch in the force loop.
  */
 typedef struct sf__spring {
-    double k;     /* stiffness, 0 once broken */
-    double l0;    /* rest length */
-    double lcrit; /* l0 (1 + eps_threshold): breaks when l > lcrit; +inf once broken */
     uint32_t j;   /* the other node (> i) */
     uint32_t ext; /* index in the caller's (mesh / network) order */
 } sf__spring;
@@ -53,10 +51,16 @@ struct sf_sim {
     /* springs (internal row order) */
     uint32_t *row;   /* [n+1] */
     sf__spring *sp;  /* [ne] */
+    double *spk;     /* [ne] stiffness, 0 once broken */
+    double *spl0;    /* [ne] rest length */
+    double *splc;    /* [ne] l0 (1 + eps_threshold): breaks when l > lcrit; +inf once broken */
     double *k0;      /* [ne] original stiffness */
     double *eps_th;  /* [ne] breaking strain */
     double *c;       /* [ne] dashpot coefficient zeta 2 sqrt(k mu), NULL if zeta == 0 */
     uint32_t *si;    /* [ne] lower node i of each spring */
+    uint32_t *ends4; /* [ne][2] 4 i, 4 j of each spring (AVX2 kernels only, else NULL): f_i
+                        is then at byte 8 * (4 i) and x_i at 6 * (4 i), addresses the
+                        loads compute themselves (4 of ~34 instructions per spring) */
     uint32_t *int_of; /* [ne] external -> internal */
     uint32_t *cand;  /* [ne] break candidates, partitioned by block */
     uint8_t *broken; /* [ne] external order */

@@ -45,14 +45,18 @@ int sf__sim_have_avx2(void)
  * last block (hi = n, the only block with one thread) every j is its own: the kernels
  * are compiled a second time with last = 1, without the test (two instructions of
  * about 34 per spring). */
-AVX2 void add_pair(double *restrict f, uint32_t a, uint32_t j, uint32_t hi, __m256d gd,
+AVX2 void add_pair(double *restrict f, uint32_t a4, uint32_t j4, uint32_t hi4, __m256d gd,
                    const int last)
 {
-    double *fa = f + 4 * (size_t)a, *fj = f + 4 * (size_t)j;
+    /* the arguments are 4 a, 4 j, 4 hi (ends4): f_a at byte 8 (4 a) */
+    double *fa = (double *)((char *)f + 8 * (size_t)a4), *fj = (double *)((char *)f + 8 * (size_t)j4);
     /* unaligned forms: fd comes from calloc (as fast as the aligned ones on f) */
     _mm256_storeu_pd(fa, _mm256_add_pd(_mm256_loadu_pd(fa), gd));
-    if (last || j < hi) _mm256_storeu_pd(fj, _mm256_sub_pd(_mm256_loadu_pd(fj), gd));
+    if (last || j4 < hi4) _mm256_storeu_pd(fj, _mm256_sub_pd(_mm256_loadu_pd(fj), gd));
 }
+
+/* x_n (lanes 0-2) of the [n][3] array y from 4 n: byte 6 (4 n) */
+#define SF_AT3(y, n4) ((const double *)((const char *)(y) + 6 * (size_t)(n4)))
 
 /* four [x y z 0] vectors -> the x, y and z of the four */
 AVX2 void transpose3(__m256d d0, __m256d d1, __m256d d2, __m256d d3, __m256d *x, __m256d *y,
@@ -65,16 +69,12 @@ AVX2 void transpose3(__m256d d0, __m256d d1, __m256d d2, __m256d d3, __m256d *x,
     *z = _mm256_permute2f128_pd(t0, t2, 0x31);
 }
 
-/* the records [k l0 lcrit (j, ext)] of springs q .. q+3 -> k, l0, lcrit of the four */
-AVX2 void spring_params(const sf__spring *p, __m256d *k, __m256d *l0, __m256d *lc)
+/* k, l0, lcrit of springs q .. q+3 */
+AVX2 void spring_params(const sf_sim_t *s, uint32_t q, __m256d *k, __m256d *l0, __m256d *lc)
 {
-    const __m256d s0 = _mm256_loadu_pd(&p[0].k), s1 = _mm256_loadu_pd(&p[1].k);
-    const __m256d s2 = _mm256_loadu_pd(&p[2].k), s3 = _mm256_loadu_pd(&p[3].k);
-    const __m256d u01 = _mm256_unpacklo_pd(s0, s1), u23 = _mm256_unpacklo_pd(s2, s3);
-    const __m256d h01 = _mm256_unpackhi_pd(s0, s1), h23 = _mm256_unpackhi_pd(s2, s3);
-    *k = _mm256_permute2f128_pd(u01, u23, 0x20);
-    *lc = _mm256_permute2f128_pd(u01, u23, 0x31);
-    *l0 = _mm256_permute2f128_pd(h01, h23, 0x20);
+    *k = _mm256_loadu_pd(s->spk + q);
+    *l0 = _mm256_loadu_pd(s->spl0 + q);
+    *lc = _mm256_loadu_pd(s->splc + q);
 }
 
 /* The scalar half kick (and drift) of node i, as in the reference loop. */
@@ -168,15 +168,17 @@ AVX2 uint32_t rows(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkick, int 
     double *restrict f = s->f;
     const sf__spring *restrict sp = s->sp;
     const uint32_t *restrict si = s->si;
-    const uint32_t lo = B->lo, hi = B->hi, qend = s->row[hi];
+    const uint32_t lo = B->lo, hi = B->hi, qend = s->row[hi], hi4 = 4 * hi;
+    const uint32_t *restrict ends4 = s->ends4;
     uint32_t nc = 0, q = s->row[lo];
     int bad = 0;
     for (; q + 4 <= qend; q += 4) {
         const sf__spring *p = sp + q;
-        const uint32_t a0 = si[q], a1 = si[q + 1], a2 = si[q + 2], a3 = si[q + 3];
-        const uint32_t j0 = p[0].j, j1 = p[1].j, j2 = p[2].j, j3 = p[3].j;
-#define SF_D(a, j) _mm256_sub_pd(_mm256_maskload_pd(x + 3 * (size_t)(j), xyz), \
-                                 _mm256_maskload_pd(x + 3 * (size_t)(a), xyz))
+        const uint32_t *e4 = ends4 + 2 * (size_t)q; /* 4 a, 4 j */
+        const uint32_t a0 = e4[0], a1 = e4[2], a2 = e4[4], a3 = e4[6];
+        const uint32_t j0 = e4[1], j1 = e4[3], j2 = e4[5], j3 = e4[7];
+#define SF_D(a, j) _mm256_sub_pd(_mm256_maskload_pd(SF_AT3(x, j), xyz), \
+                                 _mm256_maskload_pd(SF_AT3(x, a), xyz))
         const __m256d d0 = SF_D(a0, j0), d1 = SF_D(a1, j1), d2 = SF_D(a2, j2), d3 = SF_D(a3, j3);
 #undef SF_D
         __m256d dx, dy, dz;
@@ -184,7 +186,7 @@ AVX2 uint32_t rows(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkick, int 
         const __m256d r2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
                                          _mm256_mul_pd(dz, dz));
         __m256d kk, l0, lc;
-        spring_params(p, &kk, &l0, &lc);
+        spring_params(s, q, &kk, &l0, &lc);
         const __m256d r = _mm256_sqrt_pd(r2);
         const __m256d g = _mm256_div_pd(_mm256_mul_pd(kk, _mm256_sub_pd(r, l0)), r);
         const int brk = _mm256_movemask_pd(_mm256_cmp_pd(r, lc, _CMP_GT_OQ));
@@ -194,10 +196,10 @@ AVX2 uint32_t rows(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkick, int 
                     cand[nc++] = q + e;
                     if (predrift) sf__sim_defer_pair(defer, si[q + e], p[e].j, hi);
                 }
-        add_pair(f, a0, j0, hi, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0x00), d0), last);
-        add_pair(f, a1, j1, hi, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0x55), d1), last);
-        add_pair(f, a2, j2, hi, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0xaa), d2), last);
-        add_pair(f, a3, j3, hi, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0xff), d3), last);
+        add_pair(f, a0, j0, hi4, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0x00), d0), last);
+        add_pair(f, a1, j1, hi4, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0x55), d1), last);
+        add_pair(f, a2, j2, hi4, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0xaa), d2), last);
+        add_pair(f, a3, j3, hi4, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0xff), d3), last);
     }
     for (; q < qend; q++) { /* the block's last springs, one at a time (same operations) */
         const sf__spring *p = sp + q;
@@ -208,12 +210,12 @@ AVX2 uint32_t rows(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkick, int 
         const double ddx = _mm_cvtsd_f64(lo2), ddy = _mm_cvtsd_f64(_mm_unpackhi_pd(lo2, lo2));
         const double ddz = _mm_cvtsd_f64(hi2);
         const double r = _mm_cvtsd_f64(_mm_sqrt_pd(_mm_set_sd(ddx * ddx + ddy * ddy + ddz * ddz)));
-        const double g = p->k * (r - p->l0) / r;
-        if (__builtin_expect(r > p->lcrit, 0)) {
+        const double g = s->spk[q] * (r - s->spl0[q]) / r;
+        if (__builtin_expect(r > s->splc[q], 0)) {
             cand[nc++] = q;
             if (predrift) sf__sim_defer_pair(defer, a, j, hi);
         }
-        add_pair(f, a, j, hi, _mm256_mul_pd(_mm256_set1_pd(g), d), last);
+        add_pair(f, 4 * a, 4 * j, hi4, _mm256_mul_pd(_mm256_set1_pd(g), d), last);
     }
     /* the nodes' forces are complete: the fused half kick (and the next drift) */
     if (hkick != 0.0) bad = kick_nodes(s, lo, hi, hkick, predrift);
@@ -235,11 +237,11 @@ __attribute__((target("avx2"))) uint32_t sf__sim_rows_avx2(sf_sim_t *s, sf__bloc
  * order: dvd = (wx dx + wy dy) + wz dz, gd = (c dvd) / (r r), g = (k (r - l0)) / r + gd,
  * fd_i += gd d, fd_j -= gd d, f_i += g d, f_j -= g d. No fused kick (the damped kick
  * books the dashpots' work and runs in a pass of its own). */
-AVX2 void damped_pair(sf_sim_t *s, uint32_t a, uint32_t j, uint32_t hi, __m256d g, __m256d gd,
-                      __m256d d, const int last)
+AVX2 void damped_pair(sf_sim_t *s, uint32_t a4, uint32_t j4, uint32_t hi4, __m256d g,
+                      __m256d gd, __m256d d, const int last)
 {
-    add_pair(s->fd, a, j, hi, _mm256_mul_pd(gd, d), last);
-    add_pair(s->f, a, j, hi, _mm256_mul_pd(g, d), last);
+    add_pair(s->fd, a4, j4, hi4, _mm256_mul_pd(gd, d), last);
+    add_pair(s->f, a4, j4, hi4, _mm256_mul_pd(g, d), last);
 }
 
 /* The damped half kick of one node in registers: v1 = v0 + a f lane by lane, then
@@ -300,14 +302,17 @@ AVX2 uint32_t rows_damped(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkic
     const __m256i xyz = _mm256_set_epi64x(0, -1, -1, -1);
     const sf__spring *restrict sp = s->sp;
     const uint32_t *restrict si = s->si;
-    const uint32_t hi = B->hi, qend = s->row[hi];
+    const uint32_t hi = B->hi, qend = s->row[hi], hi4 = 4 * hi;
     uint32_t nc = 0, q = s->row[B->lo];
-#define SF_DIFF(y, a, j) _mm256_sub_pd(_mm256_maskload_pd((y) + 3 * (size_t)(j), xyz), \
-                                       _mm256_maskload_pd((y) + 3 * (size_t)(a), xyz))
+    /* a, j: 4 times the node (ends4) */
+#define SF_DIFF(y, a, j) _mm256_sub_pd(_mm256_maskload_pd(SF_AT3(y, j), xyz), \
+                                       _mm256_maskload_pd(SF_AT3(y, a), xyz))
+    const uint32_t *restrict ends4 = s->ends4;
     for (; q + 4 <= qend; q += 4) {
         const sf__spring *p = sp + q;
-        const uint32_t a0 = si[q], a1 = si[q + 1], a2 = si[q + 2], a3 = si[q + 3];
-        const uint32_t j0 = p[0].j, j1 = p[1].j, j2 = p[2].j, j3 = p[3].j;
+        const uint32_t *e4 = ends4 + 2 * (size_t)q;
+        const uint32_t a0 = e4[0], a1 = e4[2], a2 = e4[4], a3 = e4[6];
+        const uint32_t j0 = e4[1], j1 = e4[3], j2 = e4[5], j3 = e4[7];
         const __m256d d0 = SF_DIFF(x, a0, j0), d1 = SF_DIFF(x, a1, j1);
         const __m256d d2 = SF_DIFF(x, a2, j2), d3 = SF_DIFF(x, a3, j3);
         __m256d dx, dy, dz, wx, wy, wz, kk, l0, lc;
@@ -318,7 +323,7 @@ AVX2 uint32_t rows_damped(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkic
                                          _mm256_mul_pd(dz, dz));
         const __m256d dvd = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(wx, dx), _mm256_mul_pd(wy, dy)),
                                           _mm256_mul_pd(wz, dz));
-        spring_params(p, &kk, &l0, &lc);
+        spring_params(s, q, &kk, &l0, &lc);
         const __m256d r = _mm256_sqrt_pd(r2);
         const __m256d gd = _mm256_div_pd(_mm256_mul_pd(_mm256_loadu_pd(c + q), dvd),
                                          _mm256_mul_pd(r, r));
@@ -331,28 +336,28 @@ AVX2 uint32_t rows_damped(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkic
                     if (predrift) sf__sim_defer_pair(s->defer, si[q + e], p[e].j, hi);
                 }
 #define SF_LANE(e) _mm256_permute4x64_pd(g, 0x55 * (e)), _mm256_permute4x64_pd(gd, 0x55 * (e))
-        damped_pair(s, a0, j0, hi, SF_LANE(0), d0, last);
-        damped_pair(s, a1, j1, hi, SF_LANE(1), d1, last);
-        damped_pair(s, a2, j2, hi, SF_LANE(2), d2, last);
-        damped_pair(s, a3, j3, hi, SF_LANE(3), d3, last);
+        damped_pair(s, a0, j0, hi4, SF_LANE(0), d0, last);
+        damped_pair(s, a1, j1, hi4, SF_LANE(1), d1, last);
+        damped_pair(s, a2, j2, hi4, SF_LANE(2), d2, last);
+        damped_pair(s, a3, j3, hi4, SF_LANE(3), d3, last);
 #undef SF_LANE
     }
     for (; q < qend; q++) { /* the block's last springs, one at a time (same operations) */
         const sf__spring *p = sp + q;
         const uint32_t a = si[q], j = p->j;
-        const __m256d d = SF_DIFF(x, a, j), w = SF_DIFF(v, a, j);
+        const __m256d d = SF_DIFF(x, 4 * a, 4 * j), w = SF_DIFF(v, 4 * a, 4 * j);
         double dd[4], ww[4];
         _mm256_storeu_pd(dd, d);
         _mm256_storeu_pd(ww, w);
         const double r = _mm_cvtsd_f64(_mm_sqrt_pd(_mm_set_sd(dd[0] * dd[0] + dd[1] * dd[1] + dd[2] * dd[2])));
         const double dvd = ww[0] * dd[0] + ww[1] * dd[1] + ww[2] * dd[2];
         const double gd = c[q] * dvd / (r * r);
-        const double g = p->k * (r - p->l0) / r + gd;
-        if (__builtin_expect(r > p->lcrit, 0)) {
+        const double g = s->spk[q] * (r - s->spl0[q]) / r + gd;
+        if (__builtin_expect(r > s->splc[q], 0)) {
             cand[nc++] = q;
             if (predrift) sf__sim_defer_pair(s->defer, a, j, hi);
         }
-        damped_pair(s, a, j, hi, _mm256_set1_pd(g), _mm256_set1_pd(gd), d, last);
+        damped_pair(s, 4 * a, 4 * j, hi4, _mm256_set1_pd(g), _mm256_set1_pd(gd), d, last);
     }
 #undef SF_DIFF
     /* the nodes' forces are complete: the fused damped kick (and the next drift) */

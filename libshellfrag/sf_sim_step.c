@@ -81,6 +81,7 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
     double *restrict v = s->v;
     double *restrict fd = s->fd;
     const sf__spring *restrict sp = s->sp;
+    const double *restrict spk = s->spk, *restrict spl0 = s->spl0, *restrict splc = s->splc;
     const uint32_t *restrict row = s->row;
     const double *restrict c = s->c;
     const uint32_t lo = B->lo, hi = B->hi;
@@ -96,7 +97,7 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
         const double dx = x[3 * j] - x[3 * i], dy = x[3 * j + 1] - x[3 * i + 1],
                      dz = x[3 * j + 2] - x[3 * i + 2];
         const double r = sqrt(dx * dx + dy * dy + dz * dz);
-        double g = sp[q].k * (r - sp[q].l0) / r;
+        double g = spk[q] * (r - spl0[q]) / r;
         if (damped) {
             const double dvd = (v[3 * j] - v[3 * i]) * dx + (v[3 * j + 1] - v[3 * i + 1]) * dy +
                                (v[3 * j + 2] - v[3 * i + 2]) * dz;
@@ -130,7 +131,7 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
             double *fj = f + 4 * (size_t)j, *fdj = damped ? fd + 4 * (size_t)j : NULL;
             const double dx = xj[0] - xi, dy = xj[1] - yi, dz = xj[2] - zi;
             const double r = sqrt(dx * dx + dy * dy + dz * dz);
-            double g = sp[q].k * (r - sp[q].l0) / r;
+            double g = spk[q] * (r - spl0[q]) / r;
             if (damped) {
                 const double dvd = (vj[0] - vxi) * dx + (vj[1] - vyi) * dy + (vj[2] - vzi) * dz;
                 const double gd = c[q] * dvd / (r * r);
@@ -152,7 +153,7 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
                 fj[1] -= g * dy;
                 fj[2] -= g * dz;
             }
-            if (__builtin_expect(r > sp[q].lcrit, 0)) {
+            if (__builtin_expect(r > splc[q], 0)) {
                 cand[nc++] = q;
                 if (predrift) sf__sim_defer_pair(defer, i, j, hi);
             }
@@ -274,7 +275,7 @@ static double spring_strain(const sf_sim_t *s, uint32_t q, double *r_out)
     double dx = xj[0] - xi[0], dy = xj[1] - xi[1], dz = xj[2] - xi[2];
     double r = sqrt(dx * dx + dy * dy + dz * dz);
     if (r_out) *r_out = r;
-    return (r - s->sp[q].l0) / s->sp[q].l0;
+    return (r - s->spl0[q]) / s->spl0[q];
 }
 
 static double hinge_theta(const sf_sim_t *s, uint32_t h)
@@ -336,11 +337,11 @@ static int push_u32(uint32_t **a, size_t *n, size_t *cap, uint32_t v)
 static void break_spring(sf_sim_t *s, uint32_t q)
 {
     sf__spring *p = s->sp + q;
-    if (p->k == 0 && s->broken[p->ext]) return;
+    if (s->spk[q] == 0 && s->broken[p->ext]) return;
     double r, eps = spring_strain(s, q, &r);
-    s->e_broken += 0.5 * p->k * (r - p->l0) * (r - p->l0);
-    p->k = 0;
-    p->lcrit = INFINITY;
+    s->e_broken += 0.5 * s->spk[q] * (r - s->spl0[q]) * (r - s->spl0[q]);
+    s->spk[q] = 0;
+    s->splc[q] = INFINITY;
     if (s->c) s->c[q] = 0;
     if (s->sp_on) s->sp_on[q] = 0;
     s->broken[p->ext] = 1;
@@ -377,7 +378,7 @@ void sf__sim_unload_fresh(sf_sim_t *s)
         double r = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
         /* the elastic part only: the dashpot part stays in fd and f for one more half
          * kick, and its work is booked there like any damping */
-        double g = s->k0[q] * (r - s->sp[q].l0) / r;
+        double g = s->k0[q] * (r - s->spl0[q]) / r;
         for (int e = 0; e < 3; e++) {
             s->f[4 * i + e] -= g * d[e];
             s->f[4 * j + e] += g * d[e];
@@ -729,10 +730,10 @@ void sf__sim_energy(const sf_sim_t *s, sf_sim_energy *e)
         if (s->kwall > 0 && pen > 0) wl += 0.5 * s->kwall * s->m[i] * pen * pen;
     }
     for (uint32_t q = 0; q < s->ne; q++) {
-        if (s->sp[q].k == 0) continue;
+        if (s->spk[q] == 0) continue;
         double r;
         spring_strain(s, q, &r);
-        el += 0.5 * s->sp[q].k * (r - s->sp[q].l0) * (r - s->sp[q].l0);
+        el += 0.5 * s->spk[q] * (r - s->spl0[q]) * (r - s->spl0[q]);
     }
     for (uint32_t h = 0; h < s->nh; h++) {
         if (!s->h_on[h]) continue;
