@@ -151,6 +151,10 @@ static int make_blocks(sf_sim_t *s)
     if (T < 1) T = 1;
     if ((uint32_t)T > s->n) T = (int)s->n;
     s->nthreads = T;
+    /* any partition gives the same sums (sf_sim_step.c), so the block count is free */
+    if (T > 1) T *= SF__BLOCKS_PER_THREAD;
+    if ((uint32_t)T > s->n) T = (int)s->n;
+    s->nblocks = T;
     s->blk = calloc((size_t)T, sizeof *s->blk);
     if (!s->blk) return SF_ENOMEM;
     /* equal spring counts per block */

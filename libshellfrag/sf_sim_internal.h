@@ -35,6 +35,11 @@ struct sf_sim {
     sf_sim_options opt;
     atomic_int stop;
     int nthreads;
+    /* thread blocks: 1 with one thread, else SF__BLOCKS_PER_THREAD per thread, which the
+     * threads take in turn (dynamic schedule): the cores of a shared host can run at
+     * unequal speeds (a 1.6x difference was seen between the two of a VM), and with one
+     * block per thread the fast one waits for the slow one at every step */
+    int nblocks;
 
     uint32_t n, ne, nt, nh;
 
@@ -85,7 +90,7 @@ struct sf_sim {
     uint32_t *fresh_sp, *fresh_h;
     size_t n_fresh_sp, cap_fresh_sp, n_fresh_h, cap_fresh_h;
     /* thread blocks */
-    sf__block *blk;    /* [nthreads] */
+    sf__block *blk;    /* [nblocks] */
     uint32_t *in_sp;   /* incoming cross springs of all blocks */
 
     /* state */
@@ -114,6 +119,8 @@ struct sf_sim {
     uint64_t *pvd_steps;
     size_t n_pvd, cap_pvd;
 };
+
+#define SF__BLOCKS_PER_THREAD 4
 
 /* Internal network description (external order), shared by the constructors and load. */
 typedef struct sf__net {

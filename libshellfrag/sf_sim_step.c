@@ -404,7 +404,7 @@ static void apply_breaks(sf_sim_t *s)
     if (s->opt.break_rule == SF_BREAK_MOST_STRAINED) {
         uint32_t best = UINT32_MAX;
         double bc = -1;
-        for (int b = 0; b < s->nthreads; b++) {
+        for (int b = 0; b < s->nblocks; b++) {
             const uint32_t *cd = s->cand + s->row[s->blk[b].lo];
             for (uint32_t k = 0; k < s->blk[b].n_cand; k++) {
                 double c = criterion(s, cd[k]);
@@ -418,7 +418,7 @@ static void apply_breaks(sf_sim_t *s)
         if (best != UINT32_MAX) break_spring(s, best);
         return;
     }
-    for (int b = 0; b < s->nthreads; b++) {
+    for (int b = 0; b < s->nblocks; b++) {
         const uint32_t *cd = s->cand + s->row[s->blk[b].lo];
         for (uint32_t k = 0; k < s->blk[b].n_cand; k++) break_spring(s, cd[k]);
     }
@@ -449,8 +449,9 @@ static void block_forces(sf_sim_t *s, int b, double hkick, int predrift)
 void sf__sim_compute_forces(sf_sim_t *s, int advanced)
 {
     memset(s->f, 0, sizeof *s->f * 4 * (size_t)s->n); /* no drift used it up */
-#pragma omp parallel num_threads(s->nthreads) if (s->nthreads > 1)
-    block_forces(s, omp_get_thread_num(), 0.0, 0);
+    const int NB = s->nblocks;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(s->nthreads) if (s->nthreads > 1)
+    for (int b = 0; b < NB; b++) block_forces(s, b, 0.0, 0);
     serial_forces(s, advanced);
 }
 
@@ -523,7 +524,7 @@ static void block_drift_deferred(sf_sim_t *s, int b)
 
 static int any_diverged(const sf_sim_t *s)
 {
-    for (int b = 0; b < s->nthreads; b++)
+    for (int b = 0; b < s->nblocks; b++)
         if (s->blk[b].diverged) return 1;
     return 0;
 }
@@ -580,30 +581,36 @@ static int one_step(sf_sim_t *s, int predrift)
      * velocities of the other block's boundary nodes, which a fused kick would change
      * while they are read */
     const int fused = s->fused_ok && !(s->opt.gamma > 0) && !(s->kwall > 0) &&
-                      (!s->c || s->nthreads == 1);
+                      (!s->c || s->nblocks == 1);
     const double hkick = fused ? 0.5 * s->dt : 0.0;
     const int pre = fused && predrift, drifted = s->predrifted;
-    const int T = s->nthreads;
+    const int T = s->nthreads, NB = s->nblocks;
     /* the drift does not read the clock: advance it first, outside the threads */
     s->steps++;
     s->t = (double)s->steps * s->dt;
     /* Few synchronisation points per step: fork, one barrier, join when the kick is
      * fused (the breaks are then applied after the join); otherwise one more barrier and
-     * a single-threaded section for hinges, pressure and breaks. */
+     * a single-threaded section for hinges, pressure and breaks. The threads take the
+     * blocks in turn (which thread does a block does not change any result). */
 #pragma omp parallel num_threads(T) if (T > 1)
     {
-        int b = omp_get_thread_num();
-        if (drifted) block_drift_deferred(s, b);
-        else block_drift(s, b);
-#pragma omp barrier
+#pragma omp for schedule(dynamic, 1)
+        for (int b = 0; b < NB; b++) {
+            if (drifted) block_drift_deferred(s, b);
+            else block_drift(s, b);
+        }
         /* every thread reads the same flags after the barrier: all skip, or none */
         if (!any_diverged(s)) {
-            block_forces(s, b, hkick, pre);
-            if (!fused) {
-#pragma omp barrier
+            if (fused) {
+#pragma omp for schedule(dynamic, 1) nowait
+                for (int b = 0; b < NB; b++) block_forces(s, b, hkick, pre);
+            } else {
+#pragma omp for schedule(dynamic, 1)
+                for (int b = 0; b < NB; b++) block_forces(s, b, hkick, pre);
 #pragma omp single
                 serial_forces(s, 1);
-                block_kick(s, b);
+#pragma omp for schedule(dynamic, 1) nowait
+                for (int b = 0; b < NB; b++) block_kick(s, b);
             }
         }
     }
