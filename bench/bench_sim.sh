@@ -18,9 +18,15 @@ trap 'rm -rf "$T"' EXIT
 field() { sed -n "s/.*\"$2\":\([^,}]*\).*/\1/p" "$1"; }
 have_lmp=0; command -v lmp >/dev/null 2>&1 && have_lmp=1
 have_mpi=0; command -v mpirun >/dev/null 2>&1 && have_mpi=1
+# pin one-thread runs to core 0 or 1 (taskset), if there are two cores to pin to
+pin() { shift; "$@"; }
+command -v taskset >/dev/null 2>&1 && [ "$(nproc)" -ge 2 ] && pin() { taskset -c "$@"; }
+PIN=pin
 
 lammps() { # data steps dt skin ranks commcut -> loop time, bonds off, peak RSS kB
     pre=""; [ "$5" = 2 ] && pre="mpirun --allow-run-as-root --bind-to core -np 2"
+    # one rank on the core our one-thread figure came from
+    [ "$5" = 1 ] && command -v taskset >/dev/null 2>&1 && [ "$(nproc)" -ge 2 ] && pre="taskset -c $fastcore"
     /usr/bin/time -v $pre lmp -in bench/sim_lammps.in -log none -screen "$T/lmp.out" \
         -var data "$1" -var steps "$2" -var dt "$3" -var skin "$4" -var commcut "$6" > /dev/null 2> "$T/lmp.time" || return 1
     loop=$(sed -n 's/^Loop time of \([0-9.e+-]*\) .*/\1/p' "$T/lmp.out")
@@ -30,8 +36,8 @@ lammps() { # data steps dt skin ranks commcut -> loop time, bonds off, peak RSS 
 }
 
 printf "sim bench; load average %s on this shared machine\n" "$(cut -d' ' -f1 /proc/loadavg)"
-printf "%-9s %-7s %6s %9s %9s %9s %9s %8s %8s %8s %9s %9s\n" N case steps "ours 1t" "ours 2t" \
-    "2t/1t" "LAMMPS1" "LMP/ours" "LAMMPS2" "broken" "B/node" "LMP B/nd"
+printf "%-9s %-7s %6s %9s %9s %9s %9s %9s %9s %8s %8s %8s %9s %9s\n" N case steps "ours 1t" "other core" "ours 2t" \
+    "2t/1t" "2t ideal" "LAMMPS1" "LMP/ours" "LAMMPS2" "broken" "B/node" "LMP B/nd"
 for N in 23000 1000000; do
     if [ "$N" = 1000000 ] && [ "${SIM_BENCH_BIG:-1}" = 0 ]; then continue; fi
     if [ "$N" = 23000 ]; then K=2000; else K=200; fi
@@ -40,15 +46,24 @@ for N in 23000 1000000; do
         # fragmenting: 23k breaks after ~0.6 time units; 1M's 200 steps only reach
         # t = 0.06, so a larger v0 makes springs break within the run
         if [ "$c" = frag ]; then if [ "$N" = 23000 ]; then v0=0.05; else v0=0.5; fi; fi
-        # ours: best of 3 (interleaved 1 and 2 threads) at 23k, one run at 1M
+        # ours: best of 3 (interleaved 1 and 2 threads) at 23k, one run at 1M. One thread
+        # is pinned to each core in turn (unpinned runs moved between cores and were up to
+        # 1.5x slower); o1 is the faster core's best, o1b the other core's. The cores of
+        # this VM run at unequal speeds, so two threads can at best reach 1 + o1/o1b.
         reps=3; [ "$N" = 1000000 ] && reps=1
-        o1=1e9; o2=1e9
+        b0=1e9; b1=1e9; o2=1e9
         for r in $(seq $reps); do
-            $IMP --nodes $N --seed 1 --v0 $v0 --zeta 0 --steps $K --threads 1 --progress 100000 2>/dev/null > "$T/o1"
-            $IMP --nodes $N --seed 1 --v0 $v0 --zeta 0 --steps $K --threads 2 --progress 100000 2>/dev/null > "$T/o2"
-            o1=$(awk -v a=$o1 -v b=$(field "$T/o1" ns_per_spring_step) 'BEGIN{print (b < a) ? b : a}')
+            $PIN 0 $IMP --nodes $N --seed 1 --v0 $v0 --zeta 0 --steps $K --threads 1 --progress 100000 2>/dev/null > "$T/c0"
+            $PIN 1 $IMP --nodes $N --seed 1 --v0 $v0 --zeta 0 --steps $K --threads 1 --progress 100000 2>/dev/null > "$T/c1"
+            b0=$(awk -v a=$b0 -v b=$(field "$T/c0" ns_per_spring_step) 'BEGIN{print (b < a) ? b : a}')
+            b1=$(awk -v a=$b1 -v b=$(field "$T/c1" ns_per_spring_step) 'BEGIN{print (b < a) ? b : a}')
+            OMP_PROC_BIND=true $IMP --nodes $N --seed 1 --v0 $v0 --zeta 0 --steps $K --threads 2 --progress 100000 2>/dev/null > "$T/o2"
             o2=$(awk -v a=$o2 -v b=$(field "$T/o2" ns_per_spring_step) 'BEGIN{print (b < a) ? b : a}')
         done
+        # the faster core's run is the one-thread figure (its output gives broken, memory)
+        if awk -v a=$b0 -v b=$b1 'BEGIN{exit !(a <= b)}'; then o1=$b0; o1b=$b1; fastcore=0
+        else o1=$b1; o1b=$b0; fastcore=1; fi
+        cp "$T/c$fastcore" "$T/o1"
         br=$(field "$T/o1" broken); mem=$(field "$T/o1" mem_bytes_per_node)
         l1="-"; l2="-"; lrss="-"
         if [ $have_lmp = 1 ]; then
@@ -69,9 +84,9 @@ for N in 23000 1000000; do
             fi
             rm -f "$T/net.data"
         fi
-        awk -v N=$N -v c=$c -v K=$K -v o1=$o1 -v o2=$o2 -v l1=$l1 -v l2=$l2 -v br=$br -v m=$mem -v lr=$lrss 'BEGIN{
-            printf "%-9s %-7s %6d %9.3g %9.3g %8.2fx %9s %8s %8s %9s %9.0f %9s\n", N, c, K, o1, o2, o1/o2, l1,
-              (l1 == "-") ? "-" : sprintf("%.2fx", l1/o1), l2, br, m, lr }'
+        awk -v N=$N -v c=$c -v K=$K -v o1=$o1 -v o1b=$o1b -v o2=$o2 -v l1=$l1 -v l2=$l2 -v br=$br -v m=$mem -v lr=$lrss 'BEGIN{
+            printf "%-9s %-7s %6d %9.3g %9.3g %9.3g %8.2fx %8.2fx %9s %8s %8s %9s %9.0f %9s\n", N, c, K, o1, o1b, o2, o1/o2,
+              1 + o1/o1b, l1, (l1 == "-") ? "-" : sprintf("%.2fx", l1/o1), l2, br, m, lr }'
     done
 done
 # Ours against the plain scalar velocity-Verlet loop (perf-anchors 5.2 "scatter+int")
@@ -86,6 +101,20 @@ for N in 23000 1000000; do
     awk -v N=$N -v o=$(field "$T/sp" ours_cpu_ns_median) -v p=$(field "$T/sp" plain_cpu_ns_median) \
         -v e=$(field "$T/sp" bitwise_equal) 'BEGIN{printf "%-9s %9.3g %9.3g %8.2fx %s\n", N, o, p, p/o, e}'
 done
+# The model's defaults (dashpots zeta = 0.5) and pressure loading, ours only (LAMMPS has
+# neither in this form): what a study's runs cost.
+echo "ours with the model defaults, N = 23000, 1 thread (best core, best of 2):"
+for c in "impact --v0 0.005" "pressure --p0 0.003"; do
+    set -- $c
+    best=1e9
+    for r in 1 2; do for k in 0 1; do
+        $PIN $k $B/bin/sf-$1 --nodes 23000 --seed 1 $2 $3 --steps 1000 --threads 1 --progress 100000 2>/dev/null > "$T/d"
+        best=$(awk -v a=$best -v b=$(field "$T/d" ns_per_spring_step) 'BEGIN{print (b < a) ? b : a}')
+    done; done
+    printf "  %-9s %s %s: %.3g ns per spring per step\n" "$1" "$2" "$3" "$best"
+done
 echo "ns = nanoseconds per initial spring per step; broken = ours/LAMMPS after the run (1 thread);"
+echo "other core = ours 1t pinned to the other core; 2t ideal = 1 + (1t / other core), the"
+echo "best two threads can do on cores of these two speeds;"
 echo "B/node = our memory beyond the mesh per node (LAMMPS: peak RSS per node, whole process)"
 echo "targets: ours 1t <= 2.5 ns (23k), <= 5 ns (1M); 2t/1t >= 1.8x; B/node <= 500"
