@@ -11,7 +11,10 @@
 # over (wall time x workers): how well the scheduler keeps the workers fed.
 # Two simulations at once on the two cores each run a few percent slower than one alone
 # (shared caches and memory), so about 1.9x is the ceiling; mpirun's start-up (a fixed
-# ~0.2-0.4 s) is what the run length has to make small.
+# ~0.2-0.4 s) is what the run length has to make small. The two cores of a shared VM can
+# also run at unequal speeds (seen: 2.8 and 4.5 ns per spring-step at the same time):
+# each round starts with the same short simulation pinned to each core, and the summary
+# gives 1 + fast/slow, the best two workers can do on cores of those speeds.
 # Usage: B=build sh bench/bench_sweep.sh   (SF_BENCH_SWEEP_NODES, SF_BENCH_SWEEP_ROUNDS)
 set -u
 B=${B:-build}
@@ -89,11 +92,22 @@ ranks() {
     measure 3 "2 ranks" "$W/mpi" $MPIRUN
     cmp -s "$W/w1/order_parameters.csv" "$W/mpi/order_parameters.csv" || { echo "bench_sweep: MPI aggregate differs"; exit 1; }
 }
+# probe: one short simulation (N nodes, undamped, 4000 steps) pinned to each core;
+# appends the two times to $W/cores
+probe() {
+    command -v taskset > /dev/null 2>&1 && [ "$(nproc)" -ge 2 ] || return 0
+    for c in 0 1; do
+        taskset -c $c "$B/bin/sf-impact" --nodes "$N" --seed 3 --v0 0.005 --zeta 0 --steps 4000 \
+            --threads 1 --progress 100000 2> /dev/null | sed -n 's/.*"wall_s":\([0-9.]*\).*/\1/p'
+    done | awk '{t[NR] = $1} END {printf "%s %s\n", t[1], t[2]}' >> "$W/cores"
+    printf "    core speeds   %s s (core 0), %s s (core 1): same simulation\n" $(tail -n 1 "$W/cores") >> "$W/log"
+}
 # the order alternates (1 2 R, R 2 1, ...) so that a slow drift of the machine's speed
 # favours no set-up; the first round has the reference first (the others compare to it)
 i=1
 while [ $i -le "$ROUNDS" ]; do
     echo "  round $i:" >> "$W/log"
+    probe
     if [ $((i % 2)) = 1 ]; then one; two; ranks; else ranks; two; one; fi
     i=$((i + 1))
 done
@@ -110,5 +124,9 @@ if [ -n "$MPIRUN" ]; then
     echo "              of which $wall s fixed: mpirun -np 2 with nothing left to do (start-up, scan, analysis)"
 else
     echo "  2 ranks   : skipped (mpicc/mpirun not installed)"
+fi
+if [ -s "$W/cores" ]; then
+    awk '{ f = ($1 < $2) ? $1 : $2; sl = ($1 < $2) ? $2 : $1; r = 1 + f / sl; if (NR == 1 || r < lo) lo = r; if (NR == 1 || r > hi) hi = r }
+         END { printf "  the core speeds allowed two workers at best %.2fx to %.2fx in these rounds (1 + fast/slow)\n", lo, hi }' "$W/cores"
 fi
 echo "  load average after: $(cut -d' ' -f1-3 /proc/loadavg)"

@@ -8,7 +8,7 @@ exponential cut-off, the crossing points of M_max/M_tot, the broken fraction) an
 DATA/study.json and DATA/study.md (the tables of the report).
 
   study.py run    [--stage options|paper|size|all] [--reduced] [--data DIR] [--bin DIR]
-  study.py report [--data DIR]
+  study.py report [--data DIR] [--doc docs/reproduction.md]
   study.py figures --nodes N [--data DIR] [--out DIR]   (Figs. 6B, 7, 8 of the paper's
       configuration at N, drawn by the gallery scripts from the study's result files)
 
@@ -102,8 +102,7 @@ def studies(stage, reduced, paper_config):
         sizes = (2000, 5000) if reduced else (5000, 10000, 50000)
         for n in sizes:
             r = 4 if reduced else (4 if n <= 10000 else 2)
-            # at 50,000 impact only (a pressure sweep there did not fit the session)
-            for ld, c in paper_config if n <= 23000 or reduced else paper_config[:1]:
+            for ld, c in paper_config:
                 values = SIZE_VALUES_50K[ld] if n > 23000 else FINE_VALUES[ld]
                 name = "%s_%s_N%d" % (ld, c, n)
                 if name not in [s[0] for s in out]:
@@ -260,7 +259,7 @@ def row_text(s):
         fmt(s["tau_ls"]), fmt(s["tau"]), "%d of %d" % (s["missing"], s["jobs"]) if s.get("missing") else "0")
 
 
-def report(data):
+def report(data, doc=None):
     results = []
     for path in sorted(glob.glob(os.path.join(data, "*", "summary.json"))):
         results.append(analyse(data, os.path.basename(os.path.dirname(path))))
@@ -272,19 +271,36 @@ def report(data):
     is_chosen = [("%s_%s" % (s["load"], s["config"])) in chosen for s in results]
     options = [s for s, c in zip(results, is_chosen) if s["nodes"] <= 3000 or not c]
     series = sorted((s for s, c in zip(results, is_chosen) if c), key=lambda s: (s["load"], s["nodes"]))
+    header = ["| study | flags (beyond the common ones) | N | R | x_c (E_c or P_c) | largest "
+              "step of <M_max/M_tot> | alpha_mmax | beta_mmax | gamma_mavg | delta_collapse | "
+              "tau (collapse slope) | tau (LS, 3-100 nodes) | tau (cut-off MLE) | failed jobs |",
+              "|" + "---|" * 14]
+    tables = {"OPTION_TABLE": header + [row_text(s) for s in options],
+              "SIZE_TABLE": header + [row_text(s) for s in series]}
     lines = []
-    for title, rows in (("Option study", options), ("Chosen configuration by N", series)):
-        lines += ["", "### " + title, "",
-                  "| study | flags (beyond the common ones) | N | R | x_c (E_c or P_c) | largest "
-                  "step of <M_max/M_tot> | alpha_mmax | beta_mmax | gamma_mavg | delta_collapse | "
-                  "tau (collapse slope) | tau (LS, 3-100 nodes) | tau (cut-off MLE) | failed jobs |",
-                  "|" + "---|" * 14]
-        for s in rows:
-            lines.append(row_text(s))
+    for title, key in (("Option study", "OPTION_TABLE"), ("Chosen configuration by N", "SIZE_TABLE")):
+        lines += ["", "### " + title, ""] + tables[key]
     text = "\n".join(lines) + "\n"
     with open(os.path.join(data, "study.md"), "w") as f:
         f.write(text)
     print(text)
+    if doc:
+        splice_tables(doc, tables)
+
+
+def splice_tables(doc, tables):
+    """Replace the lines between <!-- NAME --> and <!-- /NAME --> of the report doc by
+    the table NAME (atomically: a temporary file renamed over the doc)."""
+    with open(doc) as f:
+        text = f.read().split("\n")
+    for key, rows in tables.items():
+        begin, end = "<!-- %s -->" % key, "<!-- /%s -->" % key
+        if text.count(begin) != 1 or text.count(end) != 1 or text.index(begin) > text.index(end):
+            raise SystemExit("%s: need exactly one line %s before one line %s" % (doc, begin, end))
+        text = text[:text.index(begin) + 1] + rows + text[text.index(end):]
+    with open(doc + ".tmp", "w") as f:
+        f.write("\n".join(text))
+    os.replace(doc + ".tmp", doc)
 
 
 def sim_dict(flags):
@@ -359,6 +375,8 @@ def main():
     p.add_argument("--bin", default=os.path.join("build", "bin"))
     p.add_argument("--nodes", type=int, default=23000, help="figures: N of the paper stage")
     p.add_argument("--out", default=os.path.join("build", "study", "figures"), help="figures: PNG directory")
+    p.add_argument("--doc", help="report: also write the tables into this file (docs/reproduction.md)"
+                   " between its <!-- OPTION_TABLE --> and <!-- SIZE_TABLE --> markers")
     a = p.parse_args()
     todo = studies(a.stage, a.reduced, PAPER_CONFIG)
     if a.only:
@@ -370,11 +388,11 @@ def main():
         os.makedirs(a.data, exist_ok=True)
         for s in todo:
             run_study(s, a.data, a.bin)
-        report(a.data)
+        report(a.data, a.doc)
     elif a.what == "figures":
         figures(a.data, a.out, a.nodes)
     else:
-        report(a.data)
+        report(a.data, a.doc)
 
 
 if __name__ == "__main__":
