@@ -58,6 +58,21 @@ AVX2 void add_pair(double *restrict f, uint32_t a4, uint32_t j4, uint32_t hi4, _
 /* x_n (lanes 0-2) of the [n][3] array y from 4 n: byte 6 (4 n) */
 #define SF_AT3(y, n4) ((const double *)((const char *)(y) + 6 * (size_t)(n4)))
 
+/* Prefetch x_j and f_j of two of the four springs SF__AHEAD springs ahead (or of the
+ * current ones near the end: e4 must stay inside the array). At N = 10^6 the far ends
+ * j of the rows miss the caches (7.5 -> 4.6 ns per spring-step); at 23,000 it costs
+ * nothing measurable. Two lanes of four: all four were slower at 23,000. */
+#define SF__AHEAD 160
+AVX2 void prefetch_ends(const double *x, const double *f, const uint32_t *ends4, uint32_t q,
+                        uint32_t qend)
+{
+    const uint32_t *e4 = ends4 + 2 * (size_t)(q + SF__AHEAD + 4 <= qend ? q + SF__AHEAD : q);
+    _mm_prefetch((const char *)SF_AT3(x, e4[1]), _MM_HINT_T0);
+    _mm_prefetch((const char *)SF_AT3(x, e4[5]), _MM_HINT_T0);
+    _mm_prefetch((const char *)f + 8 * (size_t)e4[1], _MM_HINT_T0);
+    _mm_prefetch((const char *)f + 8 * (size_t)e4[5], _MM_HINT_T0);
+}
+
 /* four [x y z 0] vectors -> the x, y and z of the four */
 AVX2 void transpose3(__m256d d0, __m256d d1, __m256d d2, __m256d d3, __m256d *x, __m256d *y,
                      __m256d *z)
@@ -175,6 +190,7 @@ AVX2 uint32_t rows(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkick, int 
     for (; q + 4 <= qend; q += 4) {
         const sf__spring *p = sp + q;
         const uint32_t *e4 = ends4 + 2 * (size_t)q; /* 4 a, 4 j */
+        prefetch_ends(x, f, ends4, q, qend);
         const uint32_t a0 = e4[0], a1 = e4[2], a2 = e4[4], a3 = e4[6];
         const uint32_t j0 = e4[1], j1 = e4[3], j2 = e4[5], j3 = e4[7];
 #define SF_D(a, j) _mm256_sub_pd(_mm256_maskload_pd(SF_AT3(x, j), xyz), \
@@ -311,6 +327,7 @@ AVX2 uint32_t rows_damped(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkic
     for (; q + 4 <= qend; q += 4) {
         const sf__spring *p = sp + q;
         const uint32_t *e4 = ends4 + 2 * (size_t)q;
+        prefetch_ends(x, s->f, ends4, q, qend);
         const uint32_t a0 = e4[0], a1 = e4[2], a2 = e4[4], a3 = e4[6];
         const uint32_t j0 = e4[1], j1 = e4[3], j2 = e4[5], j3 = e4[7];
         const __m256d d0 = SF_DIFF(x, a0, j0), d1 = SF_DIFF(x, a1, j1);
