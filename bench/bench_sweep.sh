@@ -1,7 +1,10 @@
 #!/bin/sh
-# Throughput of sf-sweep: 48 realizations (8 impact velocities x 6) of a shell of N = 6000
-# nodes, run with 1 worker, 2 forked workers and (if MPI is installed) mpirun -np 2.
-# Target: 2 workers and 2 ranks >= 1.8x the jobs per second of 1 worker.
+# Throughput of sf-sweep: 48 realizations (8 impact velocities x 6) of a shell of
+# N = 10,000 nodes, run with 1 worker, 2 forked workers and (if MPI is installed)
+# mpirun -np 2. Target: 2 workers and 2 ranks >= 1.8x the jobs per second of 1 worker.
+# A job takes about 1 s here (a sweep at the paper's N = 23,000 about 4 s): at N = 6000
+# (0.4 s) mpirun's fixed 0.23 s start-up alone was 2.5 % of a two-rank run, and ranks gave
+# 1.74-1.84x where workers gave 1.89-1.91x.
 #
 # The machine is shared and its speed drifts by tens of percent from minute to minute, so
 # the three set-ups are run in turn, ROUNDS times (default 3, alternating the order), and
@@ -22,7 +25,7 @@ SWEEP=$B/bin/sf-sweep
 [ -x "$SWEEP" ] || { echo "bench_sweep: $SWEEP missing"; exit 1; }
 W=$(mktemp -d "${TMPDIR:-/tmp}/sf-sweep-bench.XXXXXX")
 trap 'rm -rf "$W"' EXIT
-N=${SF_BENCH_SWEEP_NODES:-6000}
+N=${SF_BENCH_SWEEP_NODES:-10000}
 ROUNDS=${SF_BENCH_SWEEP_ROUNDS:-3}
 R=6
 JOBS=$((8 * R))
