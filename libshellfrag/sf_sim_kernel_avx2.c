@@ -15,8 +15,10 @@
  * - The half kick (and the next step's drift) of the nodes is a pass of its own after
  *   the springs (one branch per node, almost always taken the same way).
  * - Each spring's vector d = x_j - x_i stays one vector (lanes x, y, z, 0) for the
- *   force update; the four d are transposed to x, y, z vectors for r^2, and the four
- *   32-byte spring records to k, l0, lcrit vectors.
+ *   force update; the four d are transposed to x, y, z vectors for r^2; k, l0, lcrit of
+ *   the four are one vector load each (arrays of their own), and the ends come as
+ *   4 i, 4 j (ends4), so that the loads need no address arithmetic.
+ * - The far ends j of rows ahead are prefetched (at N = 10^6 they miss the caches).
  *
  * Bitwise the same as the scalar loop in sf_sim_step.c (block_springs), which keeps
  * results independent of the CPU: every lane does the scalar operations in the scalar

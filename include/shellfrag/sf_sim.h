@@ -8,8 +8,8 @@
  * independent. sf_sim_request_stop() is the only call allowed on a busy handle, from any
  * thread (or a signal handler). Inside a progress callback only const accessors may be
  * used. Same options and input give bitwise-identical results whatever the thread
- * count (OpenMP threads are used inside sf_sim_step() and sf_sim_run()), the CPU (an
- * AVX2 spring loop, chosen at run time, does the portable loop's operations in the
+ * count (OpenMP threads are used inside sf_sim_step() and sf_sim_run()), the CPU (the
+ * AVX2 spring loops, chosen at run time, do the portable loops' operations in the
  * same order) and however the steps are split into calls.
  *
  * Model (every choice is an option; the defaults follow the model exploration, section
