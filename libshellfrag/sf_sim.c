@@ -134,6 +134,7 @@ size_t sf_sim_memory_bytes(const sf_sim_t *s)
     if (s->hinge_of) b += e * 12;
     b += t * (12 + 12 + 1) + h * (16 + 4 + 8 + 8 + 1);
     b += (size_t)s->nblocks * sizeof(sf__block) + (s->blk ? (s->blk[s->nblocks - 1].in_hi) * 4 : 0);
+    b += (size_t)3 * s->nthreads * sizeof *s->claim;
     b += s->cap_log * sizeof(sf_sim_break) + s->cap_pvd * 16;
     return b;
 }

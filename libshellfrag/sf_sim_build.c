@@ -18,7 +18,7 @@ void sf_sim_free(sf_sim_t *s)
     void *p[] = {s->node_arena, s->defer, s->fd, s->m, s->x0, s->dloss, s->xprev, s->row, s->sp, s->spk, s->spl0, s->splc,
                  s->k0, s->eps_th, s->c, s->si, s->ends4, s->int_of, s->cand, s->broken, s->hinge_of, s->sp_tri,
                  s->tri, s->tri_sp, s->tri_on, s->sp_on, s->hv, s->hs, s->hk, s->hth0, s->h_on, s->hcand, s->blk,
-                 s->in_sp, s->log, s->fresh_sp, s->fresh_h, s->out_dir, s->pvd_times, s->pvd_steps};
+                 s->in_sp, s->claim, s->log, s->fresh_sp, s->fresh_h, s->out_dir, s->pvd_times, s->pvd_steps};
     for (size_t i = 0; i < sizeof p / sizeof p[0]; i++) free(p[i]);
     free(s);
 }
@@ -156,7 +156,9 @@ static int make_blocks(sf_sim_t *s)
     if ((uint32_t)T > s->n) T = (int)s->n;
     s->nblocks = T;
     s->blk = calloc((size_t)T, sizeof *s->blk);
-    if (!s->blk) return SF_ENOMEM;
+    s->claim = malloc(sizeof *s->claim * 3 * (size_t)s->nthreads);
+    if (!s->blk || !s->claim) return SF_ENOMEM;
+    for (int i = 0; i < 3 * s->nthreads; i++) atomic_init(&s->claim[i], 0);
     /* equal spring counts per block */
     uint32_t node = 0;
     for (int b = 0; b < T; b++) {

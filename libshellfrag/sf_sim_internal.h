@@ -35,11 +35,13 @@ struct sf_sim {
     sf_sim_options opt;
     atomic_int stop;
     int nthreads;
-    /* thread blocks: 1 with one thread, else SF__BLOCKS_PER_THREAD per thread, which the
-     * threads take in turn (dynamic schedule): the cores of a shared host can run at
-     * unequal speeds (a 1.6x difference was seen between the two of a VM), and with one
-     * block per thread the fast one waits for the slow one at every step */
+    /* thread blocks: 1 with one thread, else SF__BLOCKS_PER_THREAD per thread. Thread t
+     * does its own share first (the same blocks every step, so their data stay in its
+     * core's caches), then takes what is left of the others' (the cores of a shared host
+     * can run at unequal speeds: a 1.6x difference was seen between the two of a VM,
+     * and with a fixed split the fast one waits for the slow one at every step) */
     int nblocks;
+    atomic_uint *claim; /* [3][nthreads] blocks taken of each thread's share, per phase */
 
     uint32_t n, ne, nt, nh;
 

@@ -446,12 +446,40 @@ static void block_forces(sf_sim_t *s, int b, double hkick, int predrift)
     if (s->opt.gamma > 0 || s->kwall > 0) block_node_forces(s, B);
 }
 
+/* The phases of a step whose blocks the threads share out (take_block). */
+enum { PHASE_DRIFT, PHASE_FORCES, PHASE_KICK };
+
+static void reset_claims(sf_sim_t *s)
+{
+    for (int i = 0; i < 3 * s->nthreads; i++)
+        atomic_store_explicit(&s->claim[i], 0, memory_order_relaxed);
+}
+
+/* The next block of a phase for thread t: its own share of the blocks first, then what
+ * is left of the others' (*k: the share it is at, 0 to start). -1 when none is left.
+ * Which thread does a block changes no result; the barrier after a phase orders it. */
+static int take_block(sf_sim_t *s, int phase, int t, int *k)
+{
+    const int T = s->nthreads, NB = s->nblocks;
+    for (; *k < T; (*k)++) {
+        const int q = (t + *k) % T, lo = q * NB / T, hi = (q + 1) * NB / T;
+        const unsigned i = atomic_fetch_add_explicit(&s->claim[phase * T + q], 1,
+                                                     memory_order_relaxed);
+        if (i < (unsigned)(hi - lo)) return lo + (int)i;
+    }
+    return -1;
+}
+
 void sf__sim_compute_forces(sf_sim_t *s, int advanced)
 {
     memset(s->f, 0, sizeof *s->f * 4 * (size_t)s->n); /* no drift used it up */
-    const int NB = s->nblocks;
-#pragma omp parallel for schedule(dynamic, 1) num_threads(s->nthreads) if (s->nthreads > 1)
-    for (int b = 0; b < NB; b++) block_forces(s, b, 0.0, 0);
+    reset_claims(s);
+#pragma omp parallel num_threads(s->nthreads) if (s->nthreads > 1)
+    {
+        int k = 0, b;
+        while ((b = take_block(s, PHASE_FORCES, omp_get_thread_num(), &k)) >= 0)
+            block_forces(s, b, 0.0, 0);
+    }
     serial_forces(s, advanced);
 }
 
@@ -584,7 +612,7 @@ static int one_step(sf_sim_t *s, int predrift)
                       (!s->c || s->nblocks == 1);
     const double hkick = fused ? 0.5 * s->dt : 0.0;
     const int pre = fused && predrift, drifted = s->predrifted;
-    const int T = s->nthreads, NB = s->nblocks;
+    const int T = s->nthreads;
     /* the drift does not read the clock: advance it first, outside the threads */
     s->steps++;
     s->t = (double)s->steps * s->dt;
@@ -592,25 +620,26 @@ static int one_step(sf_sim_t *s, int predrift)
      * fused (the breaks are then applied after the join); otherwise one more barrier and
      * a single-threaded section for hinges, pressure and breaks. The threads take the
      * blocks in turn (which thread does a block does not change any result). */
+    reset_claims(s);
 #pragma omp parallel num_threads(T) if (T > 1)
     {
-#pragma omp for schedule(dynamic, 1)
-        for (int b = 0; b < NB; b++) {
+        const int t = omp_get_thread_num();
+        int k = 0, b;
+        while ((b = take_block(s, PHASE_DRIFT, t, &k)) >= 0) {
             if (drifted) block_drift_deferred(s, b);
             else block_drift(s, b);
         }
+#pragma omp barrier
         /* every thread reads the same flags after the barrier: all skip, or none */
         if (!any_diverged(s)) {
-            if (fused) {
-#pragma omp for schedule(dynamic, 1) nowait
-                for (int b = 0; b < NB; b++) block_forces(s, b, hkick, pre);
-            } else {
-#pragma omp for schedule(dynamic, 1)
-                for (int b = 0; b < NB; b++) block_forces(s, b, hkick, pre);
+            k = 0;
+            while ((b = take_block(s, PHASE_FORCES, t, &k)) >= 0) block_forces(s, b, hkick, pre);
+            if (!fused) {
+#pragma omp barrier
 #pragma omp single
                 serial_forces(s, 1);
-#pragma omp for schedule(dynamic, 1) nowait
-                for (int b = 0; b < NB; b++) block_kick(s, b);
+                k = 0;
+                while ((b = take_block(s, PHASE_KICK, t, &k)) >= 0) block_kick(s, b);
             }
         }
     }
