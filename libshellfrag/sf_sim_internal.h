@@ -157,6 +157,17 @@ int sf__sim_log_push(sf_sim_t *s, uint32_t spring_ext, double strain);
 double sf__hinge_angle(const double *xa, const double *xb, const double *xc, const double *xd,
                        double *ga, double *gb, double *gc, double *gd);
 
+/* The drift x += dt v of one node after its kick; nonzero if it diverged: a position
+ * NaN or beyond xl (a non-finite velocity makes the position non-finite here). */
+static inline int sf__sim_drift_only(double *restrict x, const double *restrict v, double dt,
+                                     double xl)
+{
+    x[0] += dt * v[0];
+    x[1] += dt * v[1];
+    x[2] += dt * v[2];
+    return !((fabs(x[0]) <= xl) & (fabs(x[1]) <= xl) & (fabs(x[2]) <= xl));
+}
+
 /* The first half kick (a = dt/2m) and drift of one node: v += a f, x += dt v. The
  * force comes in registers: the force loop has it there, and a reload right after its
  * vector store would wait for store forwarding. Returns nonzero if the node diverged: a position NaN or beyond xl
@@ -168,10 +179,7 @@ static inline int sf__sim_drift_node(double *restrict x, double *restrict v, dou
     v[0] += a * fx;
     v[1] += a * fy;
     v[2] += a * fz;
-    x[0] += dt * v[0];
-    x[1] += dt * v[1];
-    x[2] += dt * v[2];
-    return !((fabs(x[0]) <= xl) & (fabs(x[1]) <= xl) & (fabs(x[2]) <= xl));
+    return sf__sim_drift_only(x, v, dt, xl);
 }
 
 /* The damped half kick of one node (a = h/m, h = dt/2): v1 = v0 + a f; a kick changes
@@ -189,17 +197,6 @@ static inline void sf__sim_damped_kick_node(double *restrict v, const double *re
         v[d] = v1;
     }
     *dloss -= 0.5 * h * w;
-}
-
-/* The drift x += dt v of one node after its kick; nonzero if it diverged (as
- * sf__sim_drift_node). */
-static inline int sf__sim_drift_only(double *restrict x, const double *restrict v, double dt,
-                                     double xl)
-{
-    x[0] += dt * v[0];
-    x[1] += dt * v[1];
-    x[2] += dt * v[2];
-    return !((fabs(x[0]) <= xl) & (fabs(x[1]) <= xl) & (fabs(x[2]) <= xl));
 }
 
 /* A break candidate (i, j) found in block [.., hi): its endpoints keep their position

@@ -618,8 +618,9 @@ static int one_step(sf_sim_t *s, int predrift)
     s->t = (double)s->steps * s->dt;
     /* Few synchronisation points per step: fork, one barrier, join when the kick is
      * fused (the breaks are then applied after the join); otherwise one more barrier and
-     * a single-threaded section for hinges, pressure and breaks. The threads take the
-     * blocks in turn (which thread does a block does not change any result). */
+     * a single-threaded section for hinges, pressure and breaks. Each thread does its own
+     * share of the blocks, then the others' leftovers (take_block; which thread does a
+     * block changes no result). */
     reset_claims(s);
 #pragma omp parallel num_threads(T) if (T > 1)
     {
