@@ -126,8 +126,10 @@ size_t sf_sim_memory_bytes(const sf_sim_t *s)
 {
     if (!s) return 0;
     size_t n = s->n, e = s->ne, t = s->nt, h = s->nh;
-    size_t b = sizeof *s + n * 8 * (3 * 4 + 3) + n * (8 + 1) /* f padding, defer */ + (n + 1) * 4 + e * (sizeof(sf__spring) + 24 /* k l0 lcrit */ + 8 + 8 + 4 + 4 + 4 + 1);
-    if (s->xprev) b += n * 24 + e; /* and sp_on */
+    /* per node: x [4], xpub, v, x0 [3], f [4], m, inv_m, dloss; defer */
+    size_t b = sizeof *s + n * 8 * (4 + 3 * 3 + 4 + 3) + n + (n + 1) * 4 + e * (sizeof(sf__spring) + 24 /* k l0 lcrit */ + 8 + 8 + 4 + 4 + 4 + 1);
+    if (s->xn != s->x) b += n * 32;
+    if (s->xprev) b += n * 32 + e; /* and sp_on */
     if (s->c) b += e * 8;
     if (s->ends4) b += e * 8;
     if (s->fd) b += n * 32;
@@ -139,10 +141,22 @@ size_t sf_sim_memory_bytes(const sf_sim_t *s)
     return b;
 }
 
+void sf__sim_publish(sf_sim_t *s)
+{
+    for (size_t i = 0; i < s->n; i++) memcpy(s->xpub + 3 * i, SF_X(s, i), sizeof(double) * 3);
+}
+void sf__sim_unpublish(sf_sim_t *s)
+{
+    for (size_t i = 0; i < s->n; i++) {
+        memcpy(SF_X(s, i), s->xpub + 3 * i, sizeof(double) * 3);
+        SF_X(s, i)[3] = 0.0;
+    }
+}
+
 const double *sf_sim_positions(const sf_sim_t *s, size_t *n_out)
 {
     if (n_out) *n_out = s ? s->n : 0;
-    return s ? s->x : NULL;
+    return s ? s->xpub : NULL;
 }
 const double *sf_sim_velocities(const sf_sim_t *s, size_t *n_out)
 {
@@ -175,14 +189,18 @@ static int set_state(sf_sim_t *s, double *dst, const double *src, size_t n, cons
     sf_sim_energy a = {.struct_size = sizeof a}, b = {.struct_size = sizeof b};
     sf__sim_energy(s, &a);
     memcpy(dst, src, sizeof *dst * 3 * n);
-    if (dst == s->x) { sf__sim_compute_forces(s, 0); sf__sim_unload_fresh(s); }
+    if (dst == s->xpub) {
+        sf__sim_unpublish(s);
+        sf__sim_compute_forces(s, 0);
+        sf__sim_unload_fresh(s);
+    }
     sf__sim_energy(s, &b);
     s->e_input += (b.kinetic + b.elastic + b.hinge + b.wall) - (a.kinetic + a.elastic + a.hinge + a.wall);
     return SF_OK;
 }
 int sf_sim_set_positions(sf_sim_t *s, const double *x, size_t n)
 {
-    return set_state(s, s ? s->x : NULL, x, n, "sf_sim_set_positions");
+    return set_state(s, s ? s->xpub : NULL, x, n, "sf_sim_set_positions");
 }
 int sf_sim_set_velocities(sf_sim_t *s, const double *v, size_t n)
 {

@@ -15,7 +15,7 @@ static int cmp_pair(const void *a, const void *b)
 void sf_sim_free(sf_sim_t *s)
 {
     if (!s) return;
-    void *p[] = {s->node_arena, s->defer, s->fd, s->m, s->x0, s->dloss, s->xprev, s->row, s->sp, s->spk, s->spl0, s->splc,
+    void *p[] = {s->node_arena, s->xpub, s->defer, s->fd, s->m, s->x0, s->dloss, s->xprev, s->row, s->sp, s->spk, s->spl0, s->splc,
                  s->k0, s->eps_th, s->c, s->si, s->ends4, s->int_of, s->cand, s->broken, s->hinge_of, s->sp_tri,
                  s->tri, s->tri_sp, s->tri_on, s->sp_on, s->hv, s->hs, s->hk, s->hth0, s->h_on, s->hcand, s->blk,
                  s->in_sp, s->claim, s->log, s->fresh_sp, s->fresh_h, s->out_dir, s->pvd_times, s->pvd_steps};
@@ -84,12 +84,12 @@ static int build_hinges(sf_sim_t *s)
         uint32_t *hv = s->hv + 4 * h;
         hv[0] = a; hv[1] = b; hv[2] = c; hv[3] = d;
         double g[4][3];
-        s->hth0[h] = sf__hinge_angle(s->x + 3 * a, s->x + 3 * b, s->x + 3 * c, s->x + 3 * d, g[0],
+        s->hth0[h] = sf__hinge_angle(SF_X(s, a), SF_X(s, b), SF_X(s, c), SF_X(s, d), g[0],
                                      g[1], g[2], g[3]);
         double l = s->spl0[q], area = 0;
         for (int w = 0; w < 2; w++) {
             const uint32_t *T = w ? B : A;
-            const double *p = s->x + 3 * T[0], *p1 = s->x + 3 * T[1], *p2 = s->x + 3 * T[2];
+            const double *p = SF_X(s, T[0]), *p1 = SF_X(s, T[1]), *p2 = SF_X(s, T[2]);
             double u[3] = {p1[0] - p[0], p1[1] - p[1], p1[2] - p[2]};
             double v[3] = {p2[0] - p[0], p2[1] - p[1], p2[2] - p[2]};
             double cx = u[1] * v[2] - u[2] * v[1], cy = u[2] * v[0] - u[0] * v[2],
@@ -120,7 +120,7 @@ static void time_step_limit(sf_sim_t *s)
     for (uint32_t h = 0; h < s->nh; h++) {
         const uint32_t *hv = s->hv + 4 * h;
         double g[4][3], a = 0;
-        sf__hinge_angle(s->x + 3 * hv[0], s->x + 3 * hv[1], s->x + 3 * hv[2], s->x + 3 * hv[3],
+        sf__hinge_angle(SF_X(s, hv[0]), SF_X(s, hv[1]), SF_X(s, hv[2]), SF_X(s, hv[3]),
                         g[0], g[1], g[2], g[3]);
         for (int v = 0; v < 4; v++)
             a += (g[v][0] * g[v][0] + g[v][1] * g[v][1] + g[v][2] * g[v][2]) * s->inv_m[hv[v]];
@@ -141,7 +141,7 @@ void sf__sim_springs_changed(sf_sim_t *s)
         for (uint32_t q = 0; q < s->ne; q++) s->sp_on[q] = s->spk[q] > 0;
 }
 
-static int make_blocks(sf_sim_t *s)
+static int thread_count(const sf_sim_t *s)
 {
     int T = (int)s->opt.threads;
     if (T <= 0) { /* auto: a thread per 30,000 springs; fewer do not pay for the barriers */
@@ -150,7 +150,12 @@ static int make_blocks(sf_sim_t *s)
     }
     if (T < 1) T = 1;
     if ((uint32_t)T > s->n) T = (int)s->n;
-    s->nthreads = T;
+    return T;
+}
+
+static int make_blocks(sf_sim_t *s)
+{
+    int T = s->nthreads;
     /* any partition gives the same sums (sf_sim_step.c), so the block count is free */
     if (T > 1) T *= SF__BLOCKS_PER_THREAD;
     if ((uint32_t)T > s->n) T = (int)s->n;
@@ -173,11 +178,8 @@ static int make_blocks(sf_sim_t *s)
     if (!owner) return SF_ENOMEM;
     for (int b = 0; b < T; b++)
         for (uint32_t i = s->blk[b].lo; i < s->blk[b].hi; i++) owner[i] = (uint32_t)b;
-    /* nodes with a spring to another block are never drifted inside the force loop */
     s->defer = calloc(s->n, 1);
     if (!s->defer) { free(owner); return SF_ENOMEM; }
-    for (uint32_t q = 0; q < s->ne; q++)
-        if (owner[s->si[q]] != owner[s->sp[q].j]) s->defer[s->si[q]] = s->defer[s->sp[q].j] = 2;
     uint32_t *cnt = calloc((size_t)T + 1, sizeof *cnt);
     if (!cnt) { free(owner); return SF_ENOMEM; }
     uint64_t total = 0;
@@ -194,16 +196,16 @@ static int make_blocks(sf_sim_t *s)
     return SF_OK;
 }
 
-/* The arrays the step streams through (x, v, f, inv_m) in one allocation, each
+/* The arrays the step streams through (x, xn, v, f, inv_m) in one allocation, each
  * starting at a different offset within a 4 KiB page. Separately allocated large
  * arrays all start at the same page offset, so x[i], v[i] and f[i] share their low 12
- * address bits and loads can wait behind unrelated stores ("4K aliasing"). f is
- * 32-byte aligned for the SIMD kernel. */
+ * address bits and loads can wait behind unrelated stores ("4K aliasing"). x, xn and f
+ * are 32-byte aligned for the SIMD kernel. xn is x itself with one thread (s->xn). */
 static int node_arena(sf_sim_t *s)
 {
-    const size_t n = s->n, len[4] = {3 * n, 3 * n, 4 * n, n};
-    size_t off[4], total = 0;
-    for (int a = 0; a < 4; a++) {
+    const size_t n = s->n, len[5] = {4 * n, s->nthreads > 1 ? 4 * n : 0, 3 * n, 4 * n, n};
+    size_t off[5], total = 0;
+    for (int a = 0; a < 5; a++) {
         total = (total + 4095) / 4096 * 4096 + (size_t)a * 832; /* 832 = 13 * 64 */
         off[a] = total;
         total += sizeof(double) * len[a];
@@ -213,9 +215,10 @@ static int node_arena(sf_sim_t *s)
     memset(base, 0, total);
     s->node_arena = base;
     s->x = (double *)(base + off[0]);
-    s->v = (double *)(base + off[1]);
-    s->f = (double *)(base + off[2]);
-    s->inv_m = (double *)(base + off[3]);
+    s->xn = s->nthreads > 1 ? (double *)(base + off[1]) : s->x;
+    s->v = (double *)(base + off[2]);
+    s->f = (double *)(base + off[3]);
+    s->inv_m = (double *)(base + off[4]);
     return SF_OK;
 }
 
@@ -233,14 +236,16 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
     atomic_init(&s->stop, 0);
     const uint32_t n = net->n, ne = net->ne, nt = net->nt;
     s->n = n; s->ne = ne; s->nt = nt;
+    s->nthreads = thread_count(s);
     if (node_arena(s)) goto nomem;
-    ALLOC(s->x0, 3 * (size_t)n); ALLOC(s->m, n); ALLOC(s->dloss, n);
+    ALLOC(s->xpub, 3 * (size_t)n); ALLOC(s->x0, 3 * (size_t)n); ALLOC(s->m, n); ALLOC(s->dloss, n);
     ALLOC(s->row, (size_t)n + 1); ALLOC(s->sp, ne);
     ALLOC(s->spk, ne); ALLOC(s->spl0, ne); ALLOC(s->splc, ne); ALLOC(s->k0, ne); ALLOC(s->eps_th, ne);
     ALLOC(s->si, ne); ALLOC(s->int_of, ne); ALLOC(s->cand, ne); ALLOC(s->broken, ne);
     ALLOC(key, ne);
-    memcpy(s->x, net->x, sizeof *s->x * 3 * n);
+    memcpy(s->xpub, net->x, sizeof *s->x * 3 * n);
     memcpy(s->x0, net->x, sizeof *s->x * 3 * n);
+    sf__sim_unpublish(s);
     for (uint32_t i = 0; i < n; i++) { s->m[i] = net->m[i]; s->inv_m[i] = 1.0 / net->m[i]; }
     /* row order: sort (min, max, ext) keys; the ext index rides in a side array */
     for (uint32_t e = 0; e < ne; e++) {
@@ -312,7 +317,7 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
     }
     if (opt->p0 > 0) {
         if (!nt) { rc = sf__fail(NULL, SF_EINVAL, "p0=%g needs triangles (network has none)", opt->p0); goto fail; }
-        ALLOC(s->xprev, 3 * (size_t)n);
+        ALLOC(s->xprev, 4 * (size_t)n); /* [n][4], as x */
         ALLOC(s->sp_on, ne);
     }
     if (opt->bending) {
@@ -338,8 +343,8 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
     if (!(R > 0)) {
         double sum = 0;
         for (uint32_t i = 0; i < n; i++)
-            sum += sqrt(s->x[3 * i] * s->x[3 * i] + s->x[3 * i + 1] * s->x[3 * i + 1] +
-                        s->x[3 * i + 2] * s->x[3 * i + 2]);
+            sum += sqrt(s->xpub[3 * i] * s->xpub[3 * i] + s->xpub[3 * i + 1] * s->xpub[3 * i + 1] +
+                        s->xpub[3 * i + 2] * s->xpub[3 * i + 2]);
         R = sum / n;
     }
     s->radius = R;
@@ -349,7 +354,7 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
     {
         double ext = R;
         for (uint32_t i = 0; i < 3 * n; i++)
-            if (fabs(s->x[i]) > ext) ext = fabs(s->x[i]);
+            if (fabs(s->xpub[i]) > ext) ext = fabs(s->xpub[i]);
         s->x_limit = 1e6 * ext;
     }
     s->omega_b = sqrt(2.0 * opt->young / opt->density) / R;
@@ -362,7 +367,7 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
     /* initial loads */
     s->z_wall = INFINITY;
     for (uint32_t i = 0; i < n; i++) {
-        double *xi = s->x + 3 * i, r = sqrt(xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2]);
+        double *xi = SF_X(s, i), r = sqrt(xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2]);
         if (r > 0)
             for (int d = 0; d < 3; d++) s->v[3 * i + d] = opt->v0 * xi[d] / r;
         if (opt->wall) s->v[3 * i + 2] -= opt->wall_speed;

@@ -45,13 +45,19 @@ struct sf_sim {
 
     uint32_t n, ne, nt, nh;
 
-    /* nodes. f is [n][4] (lane 3 is padding) so that the SIMD kernel adds a spring's
-     * force to a node with one vector operation. f is zeroed where it is used up (in
-     * the drift), so the force loop does not need a pass of its own to clear it. */
-    double *x, *v, *f, *m, *inv_m, *x0, *dloss, *xprev;
-    void *node_arena;  /* the allocation holding x, v, f, inv_m (node_arena()) */
-    /* [n] nodes the force loop must not drift (see one_step): 2 = has a spring to
-     * another thread's block, 1 = endpoint of this step's break candidate */
+    /* nodes. x and f are [n][4] (lane 3 is 0) so that the SIMD kernel loads a node's
+     * position and adds a spring's force to it with one vector operation each, both at
+     * byte 8 (4 i). f is zeroed where it is used up (in the drift), so the force loop
+     * does not need a pass of its own to clear it. xn is where the force loop writes
+     * the next positions when it drifts ahead (one_step): x itself with one thread; with
+     * more, a second buffer (swapped with x after the step), so that the boundary nodes
+     * move while the other threads still read their current positions. xpub is the
+     * caller's [n][3] copy of x (sf_sim_positions), published whenever control returns
+     * to the caller (sf__sim_publish). */
+    double *x, *xn, *xpub, *v, *f, *m, *inv_m, *x0, *dloss, *xprev;
+    void *node_arena;  /* the allocation holding x, xn, v, f, inv_m (node_arena()) */
+    /* [n] 1: an endpoint of a break candidate of this step, which the force loop must
+     * not drift ahead (see one_step) */
     uint8_t *defer;
     double *fd; /* [n][4] (as f) damping part of f (dashpots + viscous), NULL if undamped: its
                    work in each half kick is the exact energy the damping removes */
@@ -65,9 +71,9 @@ struct sf_sim {
     double *eps_th;  /* [ne] breaking strain */
     double *c;       /* [ne] dashpot coefficient zeta 2 sqrt(k mu), NULL if zeta == 0 */
     uint32_t *si;    /* [ne] lower node i of each spring */
-    uint32_t *ends4; /* [ne][2] 4 i, 4 j of each spring (AVX2 kernels only, else NULL): f_i
-                        is then at byte 8 * (4 i) and x_i at 6 * (4 i), addresses the
-                        loads compute themselves (4 of ~34 instructions per spring) */
+    uint32_t *ends4; /* [ne][2] 4 i, 4 j of each spring (AVX2 kernels only, else NULL): x_i
+                        and f_i are then at byte 8 * (4 i), an address the loads compute
+                        themselves */
     uint32_t *int_of; /* [ne] external -> internal */
     uint32_t *cand;  /* [ne] break candidates, partitioned by block */
     uint8_t *broken; /* [ne] external order */
@@ -104,8 +110,9 @@ struct sf_sim {
     double e_input, w_press, e_broken;
     int forces_valid, fused_ok;
     int simd;          /* 1: the AVX2 spring kernel (chosen at build time by the CPU) */
-    int predrifted;    /* the last force loop also drifted every node without a defer
-                          flag: the next step drifts only the flagged ones */
+    int predrifted;    /* the last step also did the next one's first half kick and
+                          drift of every node (one_step) */
+    int predrift_bad;  /* and a node diverged in that drift: the next step reports it */
 
     /* break log */
     sf_sim_break *log;
@@ -123,6 +130,10 @@ struct sf_sim {
 };
 
 #define SF__BLOCKS_PER_THREAD 4
+
+/* Node i's position in the internal [n][4] array y (s->x, s->xn, s->xprev). */
+#define SF_X4(y, i) ((y) + 4 * (size_t)(i))
+#define SF_X(s, i) SF_X4((s)->x, i)
 
 /* Internal network description (external order), shared by the constructors and load. */
 typedef struct sf__net {
@@ -151,21 +162,25 @@ int sf__sim_have_avx2(void);
  * (build, checkpoint load). */
 void sf__sim_springs_changed(sf_sim_t *s);
 void sf__sim_unload_fresh(sf_sim_t *s);
+/* x -> the caller's xpub, and back (after the caller's positions were set or loaded). */
+void sf__sim_publish(sf_sim_t *s);
+void sf__sim_unpublish(sf_sim_t *s);
 int sf__sim_output_step(sf_sim_t *s);
 void sf__sim_energy(const sf_sim_t *s, sf_sim_energy *e);
 int sf__sim_log_push(sf_sim_t *s, uint32_t spring_ext, double strain);
 double sf__hinge_angle(const double *xa, const double *xb, const double *xc, const double *xd,
                        double *ga, double *gb, double *gc, double *gd);
 
-/* The drift x += dt v of one node after its kick; nonzero if it diverged: a position
- * NaN or beyond xl (a non-finite velocity makes the position non-finite here). */
-static inline int sf__sim_drift_only(double *restrict x, const double *restrict v, double dt,
-                                     double xl)
+/* The drift xn = x + dt v of one node after its kick (xn may be x); nonzero if it
+ * diverged: a position NaN or beyond xl (a non-finite velocity makes the position
+ * non-finite here). */
+static inline int sf__sim_drift_only(double *xn, const double *x, const double *restrict v,
+                                     double dt, double xl)
 {
-    x[0] += dt * v[0];
-    x[1] += dt * v[1];
-    x[2] += dt * v[2];
-    return !((fabs(x[0]) <= xl) & (fabs(x[1]) <= xl) & (fabs(x[2]) <= xl));
+    xn[0] = x[0] + dt * v[0];
+    xn[1] = x[1] + dt * v[1];
+    xn[2] = x[2] + dt * v[2];
+    return !((fabs(xn[0]) <= xl) & (fabs(xn[1]) <= xl) & (fabs(xn[2]) <= xl));
 }
 
 /* The first half kick (a = dt/2m) and drift of one node: v += a f, x += dt v. The
@@ -173,13 +188,14 @@ static inline int sf__sim_drift_only(double *restrict x, const double *restrict 
  * vector store would wait for store forwarding. Returns nonzero if the node diverged: a position NaN or beyond xl
  * (a non-finite velocity makes the position non-finite in this very drift). Used by
  * the separate drift and inside the force loop (one_step), so both give the same bits. */
-static inline int sf__sim_drift_node(double *restrict x, double *restrict v, double fx,
-                                     double fy, double fz, double a, double dt, double xl)
+static inline int sf__sim_drift_node(double *xn, const double *x, double *restrict v,
+                                     double fx, double fy, double fz, double a, double dt,
+                                     double xl)
 {
     v[0] += a * fx;
     v[1] += a * fy;
     v[2] += a * fz;
-    return sf__sim_drift_only(x, v, dt, xl);
+    return sf__sim_drift_only(xn, x, v, dt, xl);
 }
 
 /* The damped half kick of one node (a = h/m, h = dt/2): v1 = v0 + a f; a kick changes
@@ -200,11 +216,12 @@ static inline void sf__sim_damped_kick_node(double *restrict v, const double *re
 }
 
 /* A break candidate (i, j) found in block [.., hi): its endpoints keep their position
- * until the breaks are applied (j >= hi is a boundary node, flagged for good). */
+ * until the breaks are applied (j >= hi is another block's node: its owner flags it when
+ * it computes the same spring among its incoming ones). */
 static inline void sf__sim_defer_pair(uint8_t *defer, uint32_t i, uint32_t j, uint32_t hi)
 {
-    if (!defer[i]) defer[i] = 1;
-    if (j < hi && !defer[j]) defer[j] = 1;
+    defer[i] = 1;
+    if (j < hi) defer[j] = 1;
 }
 
 #endif

@@ -95,7 +95,7 @@ int sf_sim_save(const sf_sim_t *s, const char *path)
     put_f64(&b, s->t); put_f64(&b, s->dt); put_f64(&b, s->t_last_break); put_f64(&b, s->e_input);
     put_f64(&b, s->w_press); put_f64(&b, s->e_broken); put_f64(&b, s->z_wall);
     put_u64(&b, s->steps); put_u64(&b, s->n_broken);
-    put(&b, s->x, sizeof(double) * 3 * s->n);
+    put(&b, s->xpub, sizeof(double) * 3 * s->n); /* published: s->x as [n][3] */
     put(&b, s->v, sizeof(double) * 3 * s->n);
     for (uint32_t i = 0; i < s->n; i++) put(&b, s->f + 4 * (size_t)i, sizeof(double) * 3);
     put(&b, s->dloss, sizeof(double) * s->n);
@@ -172,7 +172,7 @@ int sf_sim_load_buffer(sf_sim_t **out, const void *data, size_t size)
     s->z_wall = get_f64(&r);
     s->steps = get_u64(&r);
     uint64_t nb = get_u64(&r);
-    get_arr(&r, s->x, 3 * (size_t)n, 8); get_arr(&r, s->v, 3 * (size_t)n, 8);
+    get_arr(&r, s->xpub, 3 * (size_t)n, 8); get_arr(&r, s->v, 3 * (size_t)n, 8);
     for (uint32_t i = 0; i < n; i++) get_arr(&r, s->f + 4 * (size_t)i, 3, 8);
     get_arr(&r, s->dloss, n, 8);
     if (s->fd)
@@ -185,8 +185,9 @@ int sf_sim_load_buffer(sf_sim_t **out, const void *data, size_t size)
     if (dt != s->dt) BAD("checkpoint: time step %g differs from the rebuilt %g", dt, s->dt);
     if (nl > ne || nl * sizeof(sf_sim_break) != r.left) BAD("checkpoint: break log size mismatch");
     for (size_t i = 0; i < 3 * (size_t)n; i++)
-        if (!sf__finite(s->x[i]) || !sf__finite(s->v[i]) || !sf__finite(s->f[4 * (i / 3) + i % 3]))
+        if (!sf__finite(s->xpub[i]) || !sf__finite(s->v[i]) || !sf__finite(s->f[4 * (i / 3) + i % 3]))
             BAD("checkpoint: non-finite state value at %zu", i);
+    sf__sim_unpublish(s);
     uint64_t cnt = 0;
     for (uint32_t e = 0; e < ne; e++) {
         if (s->broken[e] > 1) BAD("checkpoint: broken flag %u of spring %u", s->broken[e], e);
@@ -267,7 +268,7 @@ static int vtp_write(const sf_sim_t *s, char *err, const char *path, const uint3
                "<PolyData><Piece NumberOfPoints=\"%u\" NumberOfLines=\"%u\">\n<Points>\n"
                "<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n", s->n, s->ne);
     for (uint32_t i = 0; i < s->n; i++)
-        fprintf(m, "%.9g %.9g %.9g\n", s->x[3 * i], s->x[3 * i + 1], s->x[3 * i + 2]);
+        fprintf(m, "%.9g %.9g %.9g\n", SF_X(s, i)[0], SF_X(s, i)[1], SF_X(s, i)[2]);
     fprintf(m, "</DataArray>\n</Points>\n<PointData>\n"
                "<DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" format=\"ascii\">\n");
     for (uint32_t i = 0; i < s->n; i++)

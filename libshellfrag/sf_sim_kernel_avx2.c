@@ -1,6 +1,6 @@
 /*
  * The spring loops with AVX2 (x86-64, chosen at run time), four springs at a time in
- * spring order, on the [n][3] positions (and velocities) and the padded [n][4] forces:
+ * spring order, on the padded [n][4] positions and forces and the [n][3] velocities:
  * the undamped loop (with the fused half kick and drift) and the damped one (dashpots).
  *
  * Why this shape (measured on the AMD EPYC this was tuned on, bench/sim_speed):
@@ -45,19 +45,34 @@ int sf__sim_have_avx2(void)
 
 /* f_a += gd; f_j -= gd unless j is another block's node (its owner adds it). In the
  * last block (hi = n, the only block with one thread) every j is its own: the kernels
- * are compiled a second time with last = 1, without the test (two instructions of
- * about 34 per spring). */
-AVX2 void add_pair(double *restrict f, uint32_t a4, uint32_t j4, uint32_t hi4, __m256d gd,
+ * are compiled a second time with last = 1, without the test.
+ * In assembly, so that each update addresses f_n as (f, 4 n, 8), the form the x loads
+ * use: from intrinsics GCC 12 computed every address into a register of its own (a lea
+ * and an add, 4 of ~35 instructions per spring) and then ran short of registers. The
+ * "memory" clobber keeps every other access to f in program order around it. */
+AVX2 void add_pair(double *f, uint32_t a4, uint32_t j4, uint32_t hi4, __m256d gd,
                    const int last)
 {
-    /* the arguments are 4 a, 4 j, 4 hi (ends4): f_a at byte 8 (4 a) */
-    double *fa = (double *)((char *)f + 8 * (size_t)a4), *fj = (double *)((char *)f + 8 * (size_t)j4);
-    /* unaligned forms: fd comes from calloc (as fast as the aligned ones on f) */
-    _mm256_storeu_pd(fa, _mm256_add_pd(_mm256_loadu_pd(fa), gd));
-    if (last || j4 < hi4) _mm256_storeu_pd(fj, _mm256_sub_pd(_mm256_loadu_pd(fj), gd));
+    /* the arguments are 4 a, 4 j, 4 hi (ends4): f_a at byte 8 (4 a); unaligned forms:
+     * fd comes from calloc (as fast as the aligned ones on f) */
+    __m256d t;
+    __asm__ volatile("vaddpd (%[f],%q[a],8), %[g], %[t]\n\t"
+                     "vmovupd %[t], (%[f],%q[a],8)"
+                     : [t] "=&x"(t)
+                     : [f] "r"(f), [a] "r"((uint64_t)a4), [g] "x"(gd)
+                     : "memory");
+    if (last || j4 < hi4)
+        __asm__ volatile("vmovupd (%[f],%q[j],8), %[t]\n\t"
+                         "vsubpd %[g], %[t], %[t]\n\t"
+                         "vmovupd %[t], (%[f],%q[j],8)"
+                         : [t] "=&x"(t)
+                         : [f] "r"(f), [j] "r"((uint64_t)j4), [g] "x"(gd)
+                         : "memory");
 }
 
-/* x_n (lanes 0-2) of the [n][3] array y from 4 n: byte 6 (4 n) */
+/* x_n of the [n][4] array y from 4 n: byte 8 (4 n), the address mode of f_n */
+#define SF_AT4(y, n4) ((const double *)((const char *)(y) + 8 * (size_t)(n4)))
+/* v_n (lanes 0-2) of the [n][3] array y from 4 n: byte 6 (4 n) */
 #define SF_AT3(y, n4) ((const double *)((const char *)(y) + 6 * (size_t)(n4)))
 
 /* Prefetch x_j and f_j of two of the four springs SF__AHEAD springs ahead (or of the
@@ -69,8 +84,8 @@ AVX2 void prefetch_ends(const double *x, const double *f, const uint32_t *ends4,
                         uint32_t qend)
 {
     const uint32_t *e4 = ends4 + 2 * (size_t)(q + SF__AHEAD + 4 <= qend ? q + SF__AHEAD : q);
-    _mm_prefetch((const char *)SF_AT3(x, e4[1]), _MM_HINT_T0);
-    _mm_prefetch((const char *)SF_AT3(x, e4[5]), _MM_HINT_T0);
+    _mm_prefetch((const char *)SF_AT4(x, e4[1]), _MM_HINT_T0);
+    _mm_prefetch((const char *)SF_AT4(x, e4[5]), _MM_HINT_T0);
     _mm_prefetch((const char *)f + 8 * (size_t)e4[1], _MM_HINT_T0);
     _mm_prefetch((const char *)f + 8 * (size_t)e4[5], _MM_HINT_T0);
 }
@@ -104,17 +119,19 @@ AVX2 int kick_node(sf_sim_t *s, uint32_t i, double hkick, int predrift)
     vi[2] += a * fz;
     if (!predrift || s->defer[i]) return 0;
     _mm256_store_pd(fi, _mm256_setzero_pd()); /* used up */
-    return sf__sim_drift_node(s->x + 3 * (size_t)i, vi, fx, fy, fz, a, s->dt, s->x_limit);
+    return sf__sim_drift_node(SF_X4(s->xn, i), SF_X(s, i), vi, fx, fy, fz, a, s->dt, s->x_limit);
 }
 
 /* Half kick v += a f (a = hkick / m) of nodes [lo, hi) and, with predrift, the next
- * step's v += a f, x += dt v of the nodes without a defer flag; returns nonzero if a
- * drifted node diverged. Four nodes at a time: their 12 coordinates are three vectors
- * of the [n][3] arrays, their forces are rearranged from [n][4] to match; each lane
- * does the scalar operations of kick_node. */
+ * step's v += a f, xn = x + dt v of the nodes without a defer flag; returns nonzero if
+ * a drifted node diverged. Four nodes at a time: their 12 velocity coordinates are
+ * three vectors of the [n][3] array, their forces are rearranged from [n][4] to match,
+ * the new velocities back to [n][4] for the drift; each lane does the scalar
+ * operations of kick_node. */
 AVX2 int kick_nodes(sf_sim_t *s, uint32_t lo, uint32_t hi, double hkick, int predrift)
 {
-    double *restrict x = s->x, *restrict v = s->v, *restrict f = s->f;
+    const double *x = s->x;
+    double *xn = s->xn, *restrict v = s->v, *restrict f = s->f;
     const double *restrict im = s->inv_m;
     const uint8_t *restrict defer = s->defer;
     const __m256d hk = _mm256_set1_pd(hkick), dt = _mm256_set1_pd(s->dt);
@@ -130,7 +147,7 @@ AVX2 int kick_nodes(sf_sim_t *s, uint32_t lo, uint32_t hi, double hkick, int pre
             for (uint32_t e = 0; e < 4; e++) bad |= kick_node(s, i + e, hkick, predrift);
             continue;
         }
-        double *fp = f + 4 * (size_t)i, *vp = v + 3 * (size_t)i, *xp = x + 3 * (size_t)i;
+        double *fp = f + 4 * (size_t)i, *vp = v + 3 * (size_t)i;
         const __m256d f0 = _mm256_load_pd(fp), f1 = _mm256_load_pd(fp + 4);
         const __m256d f2 = _mm256_load_pd(fp + 8), f3 = _mm256_load_pd(fp + 12);
         /* [x0 y0 z0 x1] [y1 z1 x2 y2] [z2 x3 y3 z3] */
@@ -149,17 +166,27 @@ AVX2 int kick_nodes(sf_sim_t *s, uint32_t lo, uint32_t hi, double hkick, int pre
             va = _mm256_add_pd(va, _mm256_mul_pd(aa, fa));
             vb = _mm256_add_pd(vb, _mm256_mul_pd(ab, fb));
             vc = _mm256_add_pd(vc, _mm256_mul_pd(ac, fc));
-            const __m256d xa = _mm256_add_pd(_mm256_loadu_pd(xp), _mm256_mul_pd(dt, va));
-            const __m256d xb = _mm256_add_pd(_mm256_loadu_pd(xp + 4), _mm256_mul_pd(dt, vb));
-            const __m256d xc = _mm256_add_pd(_mm256_loadu_pd(xp + 8), _mm256_mul_pd(dt, vc));
-            _mm256_storeu_pd(xp, xa);
-            _mm256_storeu_pd(xp + 4, xb);
-            _mm256_storeu_pd(xp + 8, xc);
-            /* |x| <= x_limit, false for NaN as in sf__sim_drift_node */
-            const __m256d ok = _mm256_and_pd(
-                _mm256_and_pd(_mm256_cmp_pd(_mm256_andnot_pd(sign, xa), xl, _CMP_LE_OQ),
-                              _mm256_cmp_pd(_mm256_andnot_pd(sign, xb), xl, _CMP_LE_OQ)),
-                _mm256_cmp_pd(_mm256_andnot_pd(sign, xc), xl, _CMP_LE_OQ));
+            /* [vx vy vz 0] of each node: [x0 y0 z0 x1] [y1 z1 x2 y2] [z2 x3 y3 z3] */
+            const __m256d v0 = _mm256_blend_pd(va, zero, 0x8);
+            const __m256d v1 = _mm256_blend_pd(
+                _mm256_permute4x64_pd(_mm256_permute2f128_pd(va, vb, 0x21), 0xf9), zero, 0x8);
+            const __m256d v2 = _mm256_blend_pd(_mm256_permute2f128_pd(vb, vc, 0x21), zero, 0x8);
+            const __m256d v3 = _mm256_blend_pd(_mm256_permute4x64_pd(vc, 0xf9), zero, 0x8);
+            const double *xp = x + 4 * (size_t)i;
+            double *xq = xn + 4 * (size_t)i;
+            const __m256d x0 = _mm256_add_pd(_mm256_load_pd(xp), _mm256_mul_pd(dt, v0));
+            const __m256d x1 = _mm256_add_pd(_mm256_load_pd(xp + 4), _mm256_mul_pd(dt, v1));
+            const __m256d x2 = _mm256_add_pd(_mm256_load_pd(xp + 8), _mm256_mul_pd(dt, v2));
+            const __m256d x3 = _mm256_add_pd(_mm256_load_pd(xp + 12), _mm256_mul_pd(dt, v3));
+            _mm256_store_pd(xq, x0);
+            _mm256_store_pd(xq + 4, x1);
+            _mm256_store_pd(xq + 8, x2);
+            _mm256_store_pd(xq + 12, x3);
+            /* |x| <= x_limit, false for NaN as in sf__sim_drift_node (lane 3 is 0) */
+#define SF_OK4(y) _mm256_cmp_pd(_mm256_andnot_pd(sign, y), xl, _CMP_LE_OQ)
+            const __m256d ok = _mm256_and_pd(_mm256_and_pd(SF_OK4(x0), SF_OK4(x1)),
+                                             _mm256_and_pd(SF_OK4(x2), SF_OK4(x3)));
+#undef SF_OK4
             bad |= _mm256_movemask_pd(ok) != 0xf;
             _mm256_store_pd(fp, zero);
             _mm256_store_pd(fp + 4, zero);
@@ -174,56 +201,58 @@ AVX2 int kick_nodes(sf_sim_t *s, uint32_t lo, uint32_t hi, double hkick, int pre
     return bad;
 }
 
+/* Springs q .. q+3 of the block [.., hi) (qend: its end): forces into f, break
+ * candidates appended to cand[*nc] (and their ends flagged, with predrift). */
+AVX2 void group4(sf_sim_t *s, uint32_t q, uint32_t qend, uint32_t hi, uint32_t *cand,
+                 uint32_t *nc, int predrift, const int last)
+{
+    const double *restrict x = s->x;
+    double *f = s->f;
+    const uint32_t *restrict ends4 = s->ends4, hi4 = 4 * hi;
+    const uint32_t *e4 = ends4 + 2 * (size_t)q; /* 4 a, 4 j */
+    prefetch_ends(x, f, ends4, q, qend);
+    const uint32_t a0 = e4[0], a1 = e4[2], a2 = e4[4], a3 = e4[6];
+    const uint32_t j0 = e4[1], j1 = e4[3], j2 = e4[5], j3 = e4[7];
+#define SF_D(a, j) _mm256_sub_pd(_mm256_load_pd(SF_AT4(x, j)), _mm256_load_pd(SF_AT4(x, a)))
+    const __m256d d0 = SF_D(a0, j0), d1 = SF_D(a1, j1), d2 = SF_D(a2, j2), d3 = SF_D(a3, j3);
+#undef SF_D
+    __m256d dx, dy, dz;
+    transpose3(d0, d1, d2, d3, &dx, &dy, &dz);
+    const __m256d r2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+                                     _mm256_mul_pd(dz, dz));
+    __m256d kk, l0, lc;
+    spring_params(s, q, &kk, &l0, &lc);
+    const __m256d r = _mm256_sqrt_pd(r2);
+    const __m256d g = _mm256_div_pd(_mm256_mul_pd(kk, _mm256_sub_pd(r, l0)), r);
+    const int brk = _mm256_movemask_pd(_mm256_cmp_pd(r, lc, _CMP_GT_OQ));
+    if (__builtin_expect(brk != 0, 0))
+        for (uint32_t e = 0; e < 4; e++)
+            if (brk >> e & 1) {
+                cand[(*nc)++] = q + e;
+                if (predrift) sf__sim_defer_pair(s->defer, s->si[q + e], s->sp[q + e].j, hi);
+            }
+    add_pair(f, a0, j0, hi4, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0x00), d0), last);
+    add_pair(f, a1, j1, hi4, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0x55), d1), last);
+    add_pair(f, a2, j2, hi4, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0xaa), d2), last);
+    add_pair(f, a3, j3, hi4, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0xff), d3), last);
+}
+
 AVX2 uint32_t rows(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkick, int predrift,
                    const int last)
 {
     uint8_t *restrict defer = s->defer;
-    double *restrict x = s->x;
-    /* masked loads of lanes 0-2: lane 3 (the next node's x, possibly being drifted by
-     * another thread) is neither read nor used */
-    const __m256i xyz = _mm256_set_epi64x(0, -1, -1, -1);
-    double *restrict f = s->f;
+    const double *restrict x = s->x;
+    double *f = s->f;
     const sf__spring *restrict sp = s->sp;
     const uint32_t *restrict si = s->si;
     const uint32_t lo = B->lo, hi = B->hi, qend = s->row[hi], hi4 = 4 * hi;
-    const uint32_t *restrict ends4 = s->ends4;
     uint32_t nc = 0, q = s->row[lo];
     int bad = 0;
-    for (; q + 4 <= qend; q += 4) {
-        const sf__spring *p = sp + q;
-        const uint32_t *e4 = ends4 + 2 * (size_t)q; /* 4 a, 4 j */
-        prefetch_ends(x, f, ends4, q, qend);
-        const uint32_t a0 = e4[0], a1 = e4[2], a2 = e4[4], a3 = e4[6];
-        const uint32_t j0 = e4[1], j1 = e4[3], j2 = e4[5], j3 = e4[7];
-#define SF_D(a, j) _mm256_sub_pd(_mm256_maskload_pd(SF_AT3(x, j), xyz), \
-                                 _mm256_maskload_pd(SF_AT3(x, a), xyz))
-        const __m256d d0 = SF_D(a0, j0), d1 = SF_D(a1, j1), d2 = SF_D(a2, j2), d3 = SF_D(a3, j3);
-#undef SF_D
-        __m256d dx, dy, dz;
-        transpose3(d0, d1, d2, d3, &dx, &dy, &dz);
-        const __m256d r2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
-                                         _mm256_mul_pd(dz, dz));
-        __m256d kk, l0, lc;
-        spring_params(s, q, &kk, &l0, &lc);
-        const __m256d r = _mm256_sqrt_pd(r2);
-        const __m256d g = _mm256_div_pd(_mm256_mul_pd(kk, _mm256_sub_pd(r, l0)), r);
-        const int brk = _mm256_movemask_pd(_mm256_cmp_pd(r, lc, _CMP_GT_OQ));
-        if (__builtin_expect(brk != 0, 0))
-            for (uint32_t e = 0; e < 4; e++)
-                if (brk >> e & 1) {
-                    cand[nc++] = q + e;
-                    if (predrift) sf__sim_defer_pair(defer, si[q + e], p[e].j, hi);
-                }
-        add_pair(f, a0, j0, hi4, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0x00), d0), last);
-        add_pair(f, a1, j1, hi4, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0x55), d1), last);
-        add_pair(f, a2, j2, hi4, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0xaa), d2), last);
-        add_pair(f, a3, j3, hi4, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0xff), d3), last);
-    }
+    for (; q + 4 <= qend; q += 4) group4(s, q, qend, hi, cand, &nc, predrift, last);
     for (; q < qend; q++) { /* the block's last springs, one at a time (same operations) */
         const sf__spring *p = sp + q;
         const uint32_t a = si[q], j = p->j;
-        const __m256d d = _mm256_sub_pd(_mm256_maskload_pd(x + 3 * (size_t)j, xyz),
-                                        _mm256_maskload_pd(x + 3 * (size_t)a, xyz));
+        const __m256d d = _mm256_sub_pd(_mm256_load_pd(SF_X4(x, j)), _mm256_load_pd(SF_X4(x, a)));
         const __m128d lo2 = _mm256_castpd256_pd128(d), hi2 = _mm256_extractf128_pd(d, 1);
         const double ddx = _mm_cvtsd_f64(lo2), ddy = _mm_cvtsd_f64(_mm_unpackhi_pd(lo2, lo2));
         const double ddz = _mm_cvtsd_f64(hi2);
@@ -296,14 +325,14 @@ AVX2 int kick_nodes_damped(sf_sim_t *s, uint32_t lo, uint32_t hi, double hkick, 
     const __m256d sign = _mm256_set1_pd(-0.0);
     int bad = 0;
     for (uint32_t i = lo; i < hi; i++) {
-        double *fi = s->f + 4 * (size_t)i, *vi = s->v + 3 * (size_t)i, *xi = s->x + 3 * (size_t)i;
+        double *fi = s->f + 4 * (size_t)i, *vi = s->v + 3 * (size_t)i;
         const __m256d f = _mm256_load_pd(fi), fd = _mm256_loadu_pd(s->fd + 4 * (size_t)i);
         const __m256d a = _mm256_set1_pd(hkick * s->inv_m[i]);
         __m256d v = damped_kick_vec(_mm256_maskload_pd(vi, xyz), f, fd, a, hkick, s->dloss + i);
         if (predrift && !s->defer[i]) {
             v = damped_kick_vec(v, f, fd, a, hkick, s->dloss + i);
-            const __m256d x = _mm256_add_pd(_mm256_maskload_pd(xi, xyz), _mm256_mul_pd(dt, v));
-            store3(xi, x);
+            const __m256d x = _mm256_add_pd(_mm256_load_pd(SF_X(s, i)), _mm256_mul_pd(dt, v));
+            _mm256_store_pd(SF_X4(s->xn, i), x);
             /* |x| <= x_limit in lanes 0-2 (lane 3 is 0), false for NaN */
             bad |= (_mm256_movemask_pd(_mm256_cmp_pd(_mm256_andnot_pd(sign, x), xl, _CMP_LE_OQ)) & 7) != 7;
             _mm256_store_pd(fi, _mm256_setzero_pd()); /* used up */
@@ -317,6 +346,8 @@ AVX2 uint32_t rows_damped(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkic
                           const int last)
 {
     const double *restrict x = s->x, *restrict v = s->v, *restrict c = s->c;
+    /* masked loads of lanes 0-2 of the [n][3] velocities: lane 3 (the next node's) is
+     * neither read nor used */
     const __m256i xyz = _mm256_set_epi64x(0, -1, -1, -1);
     const sf__spring *restrict sp = s->sp;
     const uint32_t *restrict si = s->si;
@@ -325,6 +356,7 @@ AVX2 uint32_t rows_damped(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkic
     /* a, j: 4 times the node (ends4) */
 #define SF_DIFF(y, a, j) _mm256_sub_pd(_mm256_maskload_pd(SF_AT3(y, j), xyz), \
                                        _mm256_maskload_pd(SF_AT3(y, a), xyz))
+#define SF_DX(a, j) _mm256_sub_pd(_mm256_load_pd(SF_AT4(x, j)), _mm256_load_pd(SF_AT4(x, a)))
     const uint32_t *restrict ends4 = s->ends4;
     for (; q + 4 <= qend; q += 4) {
         const sf__spring *p = sp + q;
@@ -332,8 +364,8 @@ AVX2 uint32_t rows_damped(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkic
         prefetch_ends(x, s->f, ends4, q, qend);
         const uint32_t a0 = e4[0], a1 = e4[2], a2 = e4[4], a3 = e4[6];
         const uint32_t j0 = e4[1], j1 = e4[3], j2 = e4[5], j3 = e4[7];
-        const __m256d d0 = SF_DIFF(x, a0, j0), d1 = SF_DIFF(x, a1, j1);
-        const __m256d d2 = SF_DIFF(x, a2, j2), d3 = SF_DIFF(x, a3, j3);
+        const __m256d d0 = SF_DX(a0, j0), d1 = SF_DX(a1, j1);
+        const __m256d d2 = SF_DX(a2, j2), d3 = SF_DX(a3, j3);
         __m256d dx, dy, dz, wx, wy, wz, kk, l0, lc;
         transpose3(d0, d1, d2, d3, &dx, &dy, &dz);
         transpose3(SF_DIFF(v, a0, j0), SF_DIFF(v, a1, j1), SF_DIFF(v, a2, j2),
@@ -364,7 +396,7 @@ AVX2 uint32_t rows_damped(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkic
     for (; q < qend; q++) { /* the block's last springs, one at a time (same operations) */
         const sf__spring *p = sp + q;
         const uint32_t a = si[q], j = p->j;
-        const __m256d d = SF_DIFF(x, 4 * a, 4 * j), w = SF_DIFF(v, 4 * a, 4 * j);
+        const __m256d d = SF_DX(4 * a, 4 * j), w = SF_DIFF(v, 4 * a, 4 * j);
         double dd[4], ww[4];
         _mm256_storeu_pd(dd, d);
         _mm256_storeu_pd(ww, w);
@@ -379,6 +411,7 @@ AVX2 uint32_t rows_damped(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkic
         damped_pair(s, 4 * a, 4 * j, hi4, _mm256_set1_pd(g), _mm256_set1_pd(gd), d, last);
     }
 #undef SF_DIFF
+#undef SF_DX
     /* the nodes' forces are complete: the fused damped kick (and the next drift) */
     B->pre_bad = hkick != 0.0 ? (uint32_t)kick_nodes_damped(s, B->lo, hi, hkick, predrift) : 0;
     return nc;

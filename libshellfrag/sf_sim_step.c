@@ -76,7 +76,8 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
     uint8_t *restrict defer = s->defer;
     const double dt = s->dt, xl = s->x_limit;
     int bad = 0;
-    double *restrict x = s->x;
+    const double *x = s->x;
+    double *xn = s->xn; /* x itself with one thread */
     double *restrict f = s->f;
     double *restrict v = s->v;
     double *restrict fd = s->fd;
@@ -94,10 +95,13 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
     /* springs from lower blocks, in spring order: only the reaction on our node j */
     for (uint32_t p = B->in_lo; p < B->in_hi; p++) {
         const uint32_t q = s->in_sp[p], i = s->si[q], j = sp[q].j;
-        const double dx = x[3 * j] - x[3 * i], dy = x[3 * j + 1] - x[3 * i + 1],
-                     dz = x[3 * j + 2] - x[3 * i + 2];
+        const double dx = x[4 * j] - x[4 * i], dy = x[4 * j + 1] - x[4 * i + 1],
+                     dz = x[4 * j + 2] - x[4 * i + 2];
         const double r = sqrt(dx * dx + dy * dy + dz * dz);
         double g = spk[q] * (r - spl0[q]) / r;
+        /* a break candidate of the lower block's rows (the same operations give the
+         * same r): our endpoint j must not drift ahead either */
+        if (predrift && __builtin_expect(r > splc[q], 0)) defer[j] = 1;
         if (damped) {
             const double dvd = (v[3 * j] - v[3 * i]) * dx + (v[3 * j + 1] - v[3 * i + 1]) * dy +
                                (v[3 * j + 2] - v[3 * i + 2]) * dz;
@@ -115,7 +119,7 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
         return damped ? sf__sim_rows_damped_avx2(s, B, cand, hkick, predrift)
                       : sf__sim_rows_avx2(s, B, cand, hkick, predrift);
     for (uint32_t i = lo; i < hi; i++) {
-        const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
+        const double xi = x[4 * i], yi = x[4 * i + 1], zi = x[4 * i + 2];
         double fx = f[4 * i], fy = f[4 * i + 1], fz = f[4 * i + 2];
         double vxi = 0, vyi = 0, vzi = 0, dfx = 0, dfy = 0, dfz = 0;
         if (damped) {
@@ -127,7 +131,7 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
             /* pointers from a 64-bit index: 32-bit 3 * j + 1 forces one address
              * computation per component (it may wrap), about 20% of the loop */
             const uint32_t j = sp[q].j;
-            const double *xj = x + 3 * (size_t)j, *vj = v + 3 * (size_t)j;
+            const double *xj = SF_X4(x, j), *vj = v + 3 * (size_t)j;
             double *fj = f + 4 * (size_t)j, *fdj = damped ? fd + 4 * (size_t)j : NULL;
             const double dx = xj[0] - xi, dy = xj[1] - yi, dz = xj[2] - zi;
             const double r = sqrt(dx * dx + dy * dy + dz * dz);
@@ -167,7 +171,7 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
             sf__sim_damped_kick_node(v + 3 * i, f + 4 * i, fd + 4 * i, a, hkick, s->dloss + i);
             if (predrift && !defer[i]) {
                 sf__sim_damped_kick_node(v + 3 * i, f + 4 * i, fd + 4 * i, a, hkick, s->dloss + i);
-                bad |= sf__sim_drift_only(x + 3 * i, v + 3 * i, dt, xl);
+                bad |= sf__sim_drift_only(SF_X4(xn, i), SF_X4(x, i), v + 3 * i, dt, xl);
                 f[4 * i] = f[4 * i + 1] = f[4 * i + 2] = 0.0; /* used up */
             }
         } else if (hkick != 0.0) {
@@ -176,7 +180,7 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
             v[3 * i + 1] += a * fy;
             v[3 * i + 2] += a * fz;
             if (predrift && !defer[i]) {
-                bad |= sf__sim_drift_node(x + 3 * i, v + 3 * i, fx, fy, fz, a, dt, xl);
+                bad |= sf__sim_drift_node(SF_X4(xn, i), SF_X4(x, i), v + 3 * i, fx, fy, fz, a, dt, xl);
                 f[4 * i] = f[4 * i + 1] = f[4 * i + 2] = 0.0; /* used up */
             }
         }
@@ -198,7 +202,7 @@ static void block_node_forces(sf_sim_t *s, const sf__block *B)
                 di[d] -= gm * vi[d];
             }
         }
-        if (kw > 0 && s->x[3 * i + 2] < zw) fi[2] += kw * s->m[i] * (zw - s->x[3 * i + 2]);
+        if (kw > 0 && SF_X(s, i)[2] < zw) fi[2] += kw * s->m[i] * (zw - SF_X(s, i)[2]);
     }
 }
 
@@ -238,11 +242,11 @@ static void pressure_forces(sf_sim_t *s, int advanced)
         const int moved_on = advanced && (on || was_on);
         s->tri_on[t] = (uint8_t)on;
         if (!on && !moved_on) continue;
-        const double *x0 = x + 3 * v[0], *x1 = x + 3 * v[1], *x2 = x + 3 * v[2];
+        const double *x0 = SF_X4(x, v[0]), *x1 = SF_X4(x, v[1]), *x2 = SF_X4(x, v[2]);
         double n1[3];
         area_vector(x0, x1, x2, n1);
         if (moved_on) {
-            const double *p0 = xp + 3 * v[0], *p1 = xp + 3 * v[1], *p2 = xp + 3 * v[2];
+            const double *p0 = SF_X4(xp, v[0]), *p1 = SF_X4(xp, v[1]), *p2 = SF_X4(xp, v[2]);
             double n0[3], nh[3], mid[3][3], sw = 0;
             for (int d = 0; d < 3; d++) {
                 mid[0][d] = 0.5 * (p0[d] + x0[d]);
@@ -271,7 +275,7 @@ static void pressure_forces(sf_sim_t *s, int advanced)
 
 static double spring_strain(const sf_sim_t *s, uint32_t q, double *r_out)
 {
-    const double *xi = s->x + 3 * s->si[q], *xj = s->x + 3 * s->sp[q].j;
+    const double *xi = SF_X(s, s->si[q]), *xj = SF_X(s, s->sp[q].j);
     double dx = xj[0] - xi[0], dy = xj[1] - xi[1], dz = xj[2] - xi[2];
     double r = sqrt(dx * dx + dy * dy + dz * dz);
     if (r_out) *r_out = r;
@@ -282,7 +286,7 @@ static double hinge_theta(const sf_sim_t *s, uint32_t h)
 {
     const uint32_t *hv = s->hv + 4 * h;
     double g[4][3];
-    return sf__hinge_angle(s->x + 3 * hv[0], s->x + 3 * hv[1], s->x + 3 * hv[2], s->x + 3 * hv[3],
+    return sf__hinge_angle(SF_X(s, hv[0]), SF_X(s, hv[1]), SF_X(s, hv[2]), SF_X(s, hv[3]),
                            g[0], g[1], g[2], g[3]);
 }
 
@@ -294,8 +298,8 @@ static void hinge_forces(sf_sim_t *s)
         if (!s->h_on[h]) continue;
         const uint32_t *hv = s->hv + 4 * h;
         double g[4][3];
-        double th = sf__hinge_angle(s->x + 3 * hv[0], s->x + 3 * hv[1], s->x + 3 * hv[2],
-                                    s->x + 3 * hv[3], g[0], g[1], g[2], g[3]);
+        double th = sf__hinge_angle(SF_X(s, hv[0]), SF_X(s, hv[1]), SF_X(s, hv[2]),
+                                    SF_X(s, hv[3]), g[0], g[1], g[2], g[3]);
         double dth = th - s->hth0[h], a = -s->hk[h] * dth;
         for (int k = 0; k < 4; k++)
             for (int d = 0; d < 3; d++) s->f[4 * hv[k] + d] += a * g[k][d];
@@ -373,7 +377,7 @@ void sf__sim_unload_fresh(sf_sim_t *s)
 {
     for (size_t k = 0; k < s->n_fresh_sp; k++) {
         uint32_t q = s->fresh_sp[k], i = s->si[q], j = s->sp[q].j;
-        const double *xi = s->x + 3 * i, *xj = s->x + 3 * j;
+        const double *xi = SF_X(s, i), *xj = SF_X(s, j);
         double d[3] = {xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]};
         double r = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
         /* the elastic part only: the dashpot part stays in fd and f for one more half
@@ -388,8 +392,8 @@ void sf__sim_unload_fresh(sf_sim_t *s)
         uint32_t h = s->fresh_h[k];
         const uint32_t *hv = s->hv + 4 * h;
         double g[4][3];
-        double th = sf__hinge_angle(s->x + 3 * hv[0], s->x + 3 * hv[1], s->x + 3 * hv[2],
-                                    s->x + 3 * hv[3], g[0], g[1], g[2], g[3]);
+        double th = sf__hinge_angle(SF_X(s, hv[0]), SF_X(s, hv[1]), SF_X(s, hv[2]),
+                                    SF_X(s, hv[3]), g[0], g[1], g[2], g[3]);
         double a = -s->hk[h] * (th - s->hth0[h]);
         for (int v = 0; v < 4; v++)
             for (int e = 0; e < 3; e++) s->f[4 * hv[v] + e] -= a * g[v][e];
@@ -501,17 +505,17 @@ static void block_drift(sf_sim_t *s, int b)
     double *restrict x = s->x, *restrict v = s->v, *restrict f = s->f;
     const double *restrict im = s->inv_m;
     int bad = 0;
-    if (s->xprev) memcpy(s->xprev + 3 * B->lo, x + 3 * B->lo, sizeof *x * 3 * (B->hi - B->lo));
+    if (s->xprev) memcpy(SF_X4(s->xprev, B->lo), SF_X4(x, B->lo), sizeof *x * 4 * (B->hi - B->lo));
     if (s->fd) {
         /* the kick (which also books the damping work) is done: drift only */
         damped_kick(s, B);
         for (uint32_t i = B->lo; i < B->hi; i++) {
-            bad |= sf__sim_drift_only(x + 3 * i, v + 3 * i, dt, xl);
+            bad |= sf__sim_drift_only(SF_X4(x, i), SF_X4(x, i), v + 3 * i, dt, xl);
             f[4 * i] = f[4 * i + 1] = f[4 * i + 2] = 0.0;
         }
     } else {
         for (uint32_t i = B->lo; i < B->hi; i++) {
-            bad |= sf__sim_drift_node(x + 3 * i, v + 3 * i, f[4 * i], f[4 * i + 1], f[4 * i + 2],
+            bad |= sf__sim_drift_node(SF_X4(x, i), SF_X4(x, i), v + 3 * i, f[4 * i], f[4 * i + 1], f[4 * i + 2],
                                       h * im[i], dt, xl);
             f[4 * i] = f[4 * i + 1] = f[4 * i + 2] = 0.0;
         }
@@ -519,35 +523,48 @@ static void block_drift(sf_sim_t *s, int b)
     B->diverged = (uint32_t)bad;
 }
 
-/* The drift after a force loop that drifted the other nodes already (s->predrifted):
- * only the flagged nodes (block boundary, break candidates, see one_step), with the
- * forces as the breaks left them. No pressure: no xprev. */
-static void block_drift_deferred(sf_sim_t *s, int b)
+/* The first half kick and drift of a node the force loop did not drift ahead (a break
+ * candidate's endpoint), with the forces as the breaks left them, into xn; nonzero if it
+ * diverged. Each flagged node once: the flag is cleared. */
+static int drift_deferred(sf_sim_t *s, uint32_t i)
 {
-    sf__block *B = s->blk + b;
-    const double dt = s->dt, h = 0.5 * dt, xl = s->x_limit;
-    int bad = (int)B->pre_bad;
-    for (uint32_t i = B->lo; i < B->hi; i++) {
-        /* few nodes are flagged: skip eight clear flags at a time */
-        uint64_t w;
-        if ((i & 7) == 0 && i + 8 <= B->hi && (memcpy(&w, s->defer + i, 8), w == 0)) {
-            i += 7;
-            continue;
-        }
-        if (!s->defer[i]) continue;
-        double *fi = s->f + 4 * i;
-        if (s->fd) {
-            sf__sim_damped_kick_node(s->v + 3 * i, fi, s->fd + 4 * i, h * s->inv_m[i], h, s->dloss + i);
-            bad |= sf__sim_drift_only(s->x + 3 * i, s->v + 3 * i, dt, xl);
-        } else {
-            bad |= sf__sim_drift_node(s->x + 3 * i, s->v + 3 * i, fi[0], fi[1], fi[2],
-                                      h * s->inv_m[i], dt, xl);
-        }
-        fi[0] = fi[1] = fi[2] = 0.0;
-        if (s->defer[i] == 1) s->defer[i] = 0;
+    if (!s->defer[i]) return 0;
+    s->defer[i] = 0;
+    const double dt = s->dt, h = 0.5 * dt, a = h * s->inv_m[i];
+    double *fi = s->f + 4 * (size_t)i, *vi = s->v + 3 * (size_t)i;
+    int bad;
+    if (s->fd) {
+        sf__sim_damped_kick_node(vi, fi, s->fd + 4 * (size_t)i, a, h, s->dloss + i);
+        bad = sf__sim_drift_only(SF_X4(s->xn, i), SF_X(s, i), vi, dt, s->x_limit);
+    } else {
+        bad = sf__sim_drift_node(SF_X4(s->xn, i), SF_X(s, i), vi, fi[0], fi[1], fi[2], a, dt,
+                                 s->x_limit);
     }
-    B->diverged = (uint32_t)bad;
-    B->pre_bad = 0;
+    fi[0] = fi[1] = fi[2] = 0.0;
+    return bad;
+}
+
+/* After a force loop that drifted ahead (one_step, predrift) and the breaks: the
+ * deferred nodes (endpoints of the candidates, in any order: each node's drift is its
+ * own) drift too, then xn becomes x. A divergence in these drifts belongs to the next
+ * step, which reports it. */
+static void finish_predrift(sf_sim_t *s)
+{
+    int bad = 0;
+    for (int b = 0; b < s->nblocks; b++) {
+        sf__block *B = s->blk + b;
+        const uint32_t *cd = s->cand + s->row[B->lo];
+        bad |= (int)B->pre_bad;
+        B->pre_bad = 0;
+        for (uint32_t k = 0; k < B->n_cand; k++)
+            bad |= drift_deferred(s, s->si[cd[k]]) | drift_deferred(s, s->sp[cd[k]].j);
+    }
+    s->predrift_bad = bad;
+    if (s->xn != s->x) {
+        double *t = s->x;
+        s->x = s->xn;
+        s->xn = t;
+    }
 }
 
 static int any_diverged(const sf_sim_t *s)
@@ -566,13 +583,14 @@ static int diverged_error(sf_sim_t *s)
                              "separated fragments grows with their area (try INTACT)"
                            : "";
     for (uint32_t i = 0; i < 3 * s->n; i++) {
-        const int bad_x = !(fabs(s->x[i]) <= s->x_limit), bad_v = !sf__finite(s->v[i]);
+        const double xi = SF_X(s, i / 3)[i % 3];
+        const int bad_x = !(fabs(xi) <= s->x_limit), bad_v = !sf__finite(s->v[i]);
         if (!bad_x && !bad_v) continue;
         return sf__fail(s->errmsg, SF_EUNSTABLE,
                         "sf_sim: diverged at t=%g (step %llu): node %u %s[%u]=%g, need "
                         "finite and |x| <= %g%s",
                         s->t, (unsigned long long)s->steps, i / 3, bad_x ? "position" : "velocity",
-                        i % 3, bad_x ? s->x[i] : s->v[i], s->x_limit, hint);
+                        i % 3, bad_x ? xi : s->v[i], s->x_limit, hint);
     }
     return sf__fail(s->errmsg, SF_EUNSTABLE, "sf_sim: diverged at t=%g (step %llu)", s->t,
                     (unsigned long long)s->steps);
@@ -594,15 +612,17 @@ static void block_kick(sf_sim_t *s, int b)
  *
  * With the kick fused and another step certain to follow (predrift), the force loop
  * also does the next step's first half kick and drift of each node as soon as its force
- * is complete, which saves a pass over the node data. In row order the force on node i
- * is complete, and x_i no longer needed, once row i is done: its springs (i', i) with
- * i' < i come from earlier rows and its springs (i, j) from row i. Two kinds of nodes
- * must wait for the next step's drift (flags in s->defer): nodes with a spring to
- * another thread's block (that thread reads x_i at any time of this loop) and the
- * endpoints of break candidates (a break changes their force and reads x_i after the
- * loop). The results are bitwise those of the separate drift. The AVX2 kernel does the
- * same in a pass over the block's nodes right after its springs (a flat spring loop
- * has no branch at row ends), with the same flags. */
+ * is complete, which saves a pass over the node data and, with threads, a barrier: the
+ * next step then starts with its force loop. In row order the force on node i is
+ * complete once row i is done: its springs (i', i) with i' < i come from earlier rows
+ * and its springs (i, j) from row i. The drift writes the new positions to xn: with one
+ * thread that is x itself (x_i is no longer needed once row i is done); with more, the
+ * other buffer, because another thread may read x_i at any time of its loop (a spring
+ * to its block). The endpoints of break candidates wait (flags in s->defer): a break
+ * changes their force after the loop; they drift in finish_predrift, after the breaks.
+ * The results are bitwise those of the separate drift. The AVX2 kernel does the same in
+ * a pass over the block's nodes right after its springs (a flat spring loop has no
+ * branch at row ends). */
 static int one_step(sf_sim_t *s, int predrift)
 {
     /* with dashpots on one thread only: the incoming cross springs of a block read the
@@ -616,21 +636,23 @@ static int one_step(sf_sim_t *s, int predrift)
     /* the drift does not read the clock: advance it first, outside the threads */
     s->steps++;
     s->t = (double)s->steps * s->dt;
-    /* Few synchronisation points per step: fork, one barrier, join when the kick is
-     * fused (the breaks are then applied after the join); otherwise one more barrier and
-     * a single-threaded section for hinges, pressure and breaks. Each thread does its own
-     * share of the blocks, then the others' leftovers (take_block; which thread does a
-     * block changes no result). */
+    s->predrifted = 0;
+    if (drifted && s->predrift_bad) return diverged_error(s); /* this step's drift */
+    /* Few synchronisation points per step: fork and join when the kick is fused and the
+     * last step drifted ahead (the breaks are then applied after the join); a barrier
+     * after the drift when it did not; otherwise one more barrier and a single-threaded
+     * section for hinges, pressure and breaks. Each thread does its own share of the
+     * blocks, then the others' leftovers (take_block; which thread does a block changes
+     * no result). */
     reset_claims(s);
 #pragma omp parallel num_threads(T) if (T > 1)
     {
         const int t = omp_get_thread_num();
         int k = 0, b;
-        while ((b = take_block(s, PHASE_DRIFT, t, &k)) >= 0) {
-            if (drifted) block_drift_deferred(s, b);
-            else block_drift(s, b);
-        }
+        if (!drifted) { /* the same for every thread */
+            while ((b = take_block(s, PHASE_DRIFT, t, &k)) >= 0) block_drift(s, b);
 #pragma omp barrier
+        }
         /* every thread reads the same flags after the barrier: all skip, or none */
         if (!any_diverged(s)) {
             k = 0;
@@ -645,10 +667,10 @@ static int one_step(sf_sim_t *s, int predrift)
         }
     }
     /* a diverged state gets no forces, breaks or energy bookings: they would be inf/NaN */
-    s->predrifted = 0;
     if (any_diverged(s)) return diverged_error(s);
     if (fused) serial_forces(s, 1);
     sf__sim_unload_fresh(s);
+    if (pre) finish_predrift(s);
     s->predrifted = pre;
     return SF_OK;
 }
@@ -734,13 +756,14 @@ static int advance(sf_sim_t *s, uint64_t n, int run)
         }
         if (s->out_dir && (rc = sf__sim_output_step(s)) != SF_OK) break;
         if (s->progress && s->steps % s->progress_every == 0 &&
-            report(s, total, run ? s->opt.t_max : 0) != 0) {
+            (sf__sim_publish(s), report(s, total, run ? s->opt.t_max : 0)) != 0) {
             rc = sf__fail(s->errmsg, SF_ECANCELED, "sf_sim: canceled by the progress callback at step %llu",
                           (unsigned long long)s->steps);
             break;
         }
     }
     atomic_store(&s->stop, 0);
+    sf__sim_publish(s); /* the caller's positions, whatever the outcome */
     return rc;
 }
 
@@ -763,7 +786,7 @@ void sf__sim_energy(const sf_sim_t *s, sf_sim_energy *e)
         const double *v = s->v + 3 * i;
         kin += 0.5 * s->m[i] * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
         dm += s->dloss[i];
-        double pen = s->z_wall - s->x[3 * i + 2];
+        double pen = s->z_wall - SF_X(s, i)[2];
         if (s->kwall > 0 && pen > 0) wl += 0.5 * s->kwall * s->m[i] * pen * pen;
     }
     for (uint32_t q = 0; q < s->ne; q++) {

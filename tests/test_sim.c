@@ -461,6 +461,49 @@ START_TEST(cancel_and_resume)
 }
 END_TEST
 
+/* The caller's positions are a copy of the library's padded, double-buffered ones: at
+ * a fixed address, and current after every call and inside the progress callback,
+ * also while the force loop drifts ahead (undamped, two threads) between reports. */
+typedef struct { const sf_sim_t *sim; uint64_t at; double *x; } snap_at;
+static int snapshot(const sf_progress *p, void *user)
+{
+    snap_at *w = user;
+    size_t n = 0;
+    const double *x = sf_sim_positions(w->sim, &n);
+    if (p->step == w->at) memcpy(w->x, x, sizeof *x * 3 * n);
+    return 0;
+}
+
+START_TEST(positions_published)
+{
+    sf_mesh_t *m = mesh_n(3000, 29);
+    sf_sim_options o = opts();
+    o.v0 = 0.05;
+    o.zeta = 0;
+    o.threads = 1 + (uint32_t)_i;
+    sf_sim_t *a = NULL, *b = NULL;
+    SF_ASSERT_OK(sf_sim_create(&a, m, &o));
+    SF_ASSERT_OK(sf_sim_create(&b, m, &o));
+    size_t n = 0;
+    const double *xa = sf_sim_positions(a, &n);
+    double *snap = calloc(3 * n, sizeof *snap);
+    snap_at w = {a, 150, snap};
+    SF_ASSERT_OK(sf_sim_set_progress(a, 50, snapshot, &w));
+    SF_ASSERT_OK(sf_sim_step(a, 301));
+    ck_assert_ptr_eq(sf_sim_positions(a, NULL), xa);
+    SF_ASSERT_OK(sf_sim_step(b, 150));
+    ck_assert_msg(memcmp(snap, sf_sim_positions(b, NULL), sizeof *snap * 3 * n) == 0,
+                  "positions seen by the callback at step 150 differ");
+    SF_ASSERT_OK(sf_sim_step(b, 151));
+    ck_assert(sf_sim_n_broken(a) > 0);
+    run_and_compare(a, b);
+    free(snap);
+    sf_sim_free(a);
+    sf_sim_free(b);
+    sf_mesh_free(m);
+}
+END_TEST
+
 START_TEST(run_stops_after_quiet_time)
 {
     sf_sim_options o = opts();
@@ -867,6 +910,7 @@ Suite *sf_sim_suite(void)
     tcase_add_loop_test(c, kernel_matches_plain_loop, 0, 4);
     tcase_add_loop_test(c, one_call_equals_single_steps, 0, 4);
     tcase_add_test(c, cancel_and_resume);
+    tcase_add_loop_test(c, positions_published, 0, 2);
     tcase_add_test(c, run_stops_after_quiet_time);
     tcase_add_test(c, output_files);
     suite_add_tcase(s, c);
