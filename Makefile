@@ -73,8 +73,10 @@ PCFILE   = $(B)/shellfrag.pc
 EX_SRC   = $(sort $(wildcard examples/*.c))
 EX_BIN   = $(EX_SRC:examples/%.c=$(B)/bin/%)
 TEST_SRC = $(sort $(wildcard tests/test_*.c))
-TEST_HELPERS = $(filter-out tests/check_main.c $(TEST_SRC) tests/layout_dump.c tests/fuzz_%.c,$(wildcard tests/*.c))
+TEST_HELPERS = $(filter-out tests/check_main.c $(TEST_SRC) tests/layout_dump.c tests/fuzz_%.c tests/internal_%.c,$(wildcard tests/*.c))
 TEST_BIN = $(B)/tests/check_shellfrag
+# internals (no public API reaches them), linked against the static library
+INTERNAL_BIN = $(B)/tests/check_internal
 BENCH_SRC = $(sort $(wildcard bench/*.c))
 BENCH_BIN = $(BENCH_SRC:bench/%.c=$(B)/bench/%)
 
@@ -125,10 +127,15 @@ $(TEST_BIN): tests/check_main.c $(TEST_SRC) $(TEST_HELPERS) $(wildcard tests/*.h
 	    -DSF_TEST_DATA_DIR='"tests/data"' tests/check_main.c $(TEST_SRC) $(TEST_HELPERS) -o $@ \
 	    -L$(B)/lib -lshellfrag -Wl,-rpath,'$$ORIGIN/../lib' $(CHECK_LIBS) -lm $(SAN_FLAGS)
 
+$(INTERNAL_BIN): tests/internal_check.c $(STATIC) $(HDRS) $(PRIV_HDRS) | $(B)/tests
+	$(CC) $(APP_CFLAGS) -Ilibshellfrag -fopenmp $(CHECK_CFLAGS) $(CFLAGS) $< -o $@ $(STATIC) \
+	    $(DEP_LIBS) $(CHECK_LIBS) -lm $(SAN_FLAGS)
+
 check: check-c check-python
 
-check-c: all $(TEST_BIN) check-exports check-headers
+check-c: all $(TEST_BIN) $(INTERNAL_BIN) check-exports check-headers
 	$(TEST_BIN)
+	$(INTERNAL_BIN)
 ifneq ($(SANITIZE),1)
 	B=$(B) sh tests/sweep_test.sh
 endif

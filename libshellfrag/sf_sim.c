@@ -126,18 +126,18 @@ size_t sf_sim_memory_bytes(const sf_sim_t *s)
 {
     if (!s) return 0;
     size_t n = s->n, e = s->ne, t = s->nt, h = s->nh;
-    /* per node: x [4], xpub, v, x0 [3], f [4], m, inv_m, dloss; defer */
-    size_t b = sizeof *s + n * 8 * (4 + 3 * 3 + 4 + 3) + n + (n + 1) * 4 + e * (sizeof(sf__spring) + 24 /* k l0 lcrit */ + 8 + 8 + 4 + 4 + 4 + 1);
+    /* per node: x [4], xpub, v, x0 [3], f [4], m, inv_m; defer */
+    size_t b = sizeof *s + n * 8 * (4 + 3 * 3 + 4 + 2) + n + (n + 1) * 4 + e * (sizeof(sf__spring) + 24 /* k l0 lcrit */ + 8 + 8 + 4 + 4 + 4 + 1);
     if (s->xn != s->x) b += n * 32;
     if (s->xprev) b += n * 32 + e; /* and sp_on */
     if (s->c) b += e * 8;
     if (s->ends4) b += e * 8;
-    if (s->fd) b += n * 32;
+    if (s->fd) b += n * (32 + 8); /* and dloss */
     if (s->hinge_of) b += e * 12;
     b += t * (12 + 12 + 1) + h * (16 + 4 + 8 + 8 + 1);
-    b += (size_t)s->nblocks * sizeof(sf__block) + (s->blk ? (s->blk[s->nblocks - 1].in_hi) * 4 : 0);
+    b += (size_t)s->nblocks * (sizeof(sf__block) + sizeof *s->busy) + s->cap_in_sp * 4;
     b += (size_t)3 * s->nthreads * sizeof *s->claim;
-    b += s->cap_log * sizeof(sf_sim_break) + s->cap_pvd * 16;
+    b += s->cap_log * sizeof(sf__break) + s->cap_pvd * 16;
     return b;
 }
 
@@ -239,24 +239,33 @@ int sf_sim_copy_breaks(const sf_sim_t *s, sf_sim_break *buf, size_t cap, size_t 
     if (cap < s->n_log)
         return sf__fail(NULL, SF_ERANGE, "sf_sim_copy_breaks: cap=%zu, need %zu", cap, s->n_log);
     if (s->n_log && !buf) return sf__fail(NULL, SF_EINVAL, "sf_sim_copy_breaks: buf is NULL");
-    if (s->n_log) memcpy(buf, s->log, sizeof *buf * s->n_log);
+    for (size_t k = 0; k < s->n_log; k++) buf[k] = sf__sim_log_get(s, k);
     return SF_OK;
+}
+
+sf_sim_break sf__sim_log_get(const sf_sim_t *s, size_t k)
+{
+    const sf__break *b = s->log + k;
+    /* s->t is always steps dt (one_step), so this is the time of the break's step */
+    sf_sim_break e = {.struct_size = sizeof e, .spring = b->spring, .step = b->step,
+                      .time = (double)b->step * s->dt, .strain = b->strain};
+    return e;
 }
 
 int sf__sim_log_push(sf_sim_t *s, uint32_t spring_ext, double strain)
 {
     if (s->n_log == s->cap_log) {
         size_t cap = s->cap_log ? 2 * s->cap_log : 1024;
-        sf_sim_break *p = realloc(s->log, sizeof *p * cap);
+        if (cap > s->ne) cap = s->ne > s->n_log ? s->ne : s->n_log + 1; /* a spring breaks once */
+        sf__break *p = realloc(s->log, sizeof *p * cap);
         if (!p) return SF_ENOMEM;
         s->log = p;
         s->cap_log = cap;
     }
-    sf_sim_break *b = s->log + s->n_log++;
-    b->struct_size = sizeof *b;
+    sf__break *b = s->log + s->n_log++;
     b->spring = spring_ext;
+    b->pad_ = 0;
     b->step = s->steps;
-    b->time = s->t;
     b->strain = strain;
     return SF_OK;
 }

@@ -18,7 +18,7 @@ void sf_sim_free(sf_sim_t *s)
     void *p[] = {s->node_arena, s->xpub, s->defer, s->fd, s->m, s->x0, s->dloss, s->xprev, s->row, s->sp, s->spk, s->spl0, s->splc,
                  s->k0, s->eps_th, s->c, s->si, s->ends4, s->int_of, s->cand, s->broken, s->hinge_of, s->sp_tri,
                  s->tri, s->tri_sp, s->tri_on, s->sp_on, s->hv, s->hs, s->hk, s->hth0, s->h_on, s->hcand, s->blk,
-                 s->in_sp, s->claim, s->log, s->fresh_sp, s->fresh_h, s->out_dir, s->pvd_times, s->pvd_steps};
+                 s->in_sp, s->busy, s->claim, s->log, s->fresh_sp, s->fresh_h, s->out_dir, s->pvd_times, s->pvd_steps};
     for (size_t i = 0; i < sizeof p / sizeof p[0]; i++) free(p[i]);
     free(s);
 }
@@ -155,45 +155,15 @@ static int thread_count(const sf_sim_t *s)
 
 static int make_blocks(sf_sim_t *s)
 {
-    int T = s->nthreads;
     /* any partition gives the same sums (sf_sim_step.c), so the block count is free */
-    if (T > 1) T *= SF__BLOCKS_PER_THREAD;
-    if ((uint32_t)T > s->n) T = (int)s->n;
-    s->nblocks = T;
-    s->blk = calloc((size_t)T, sizeof *s->blk);
+    s->nblocks = s->nthreads;
+    s->blk = calloc((size_t)s->nblocks, sizeof *s->blk);
+    s->busy = calloc((size_t)s->nblocks, sizeof *s->busy);
     s->claim = malloc(sizeof *s->claim * 3 * (size_t)s->nthreads);
-    if (!s->blk || !s->claim) return SF_ENOMEM;
-    for (int i = 0; i < 3 * s->nthreads; i++) atomic_init(&s->claim[i], 0);
-    /* equal spring counts per block */
-    uint32_t node = 0;
-    for (int b = 0; b < T; b++) {
-        s->blk[b].lo = node;
-        uint64_t target = (uint64_t)s->ne * (uint64_t)(b + 1) / (uint64_t)T;
-        if (b == T - 1) node = s->n;
-        else
-            while (node < s->n && s->row[node] < target) node++;
-        s->blk[b].hi = node;
-    }
-    uint32_t *owner = malloc(sizeof *owner * s->n);
-    if (!owner) return SF_ENOMEM;
-    for (int b = 0; b < T; b++)
-        for (uint32_t i = s->blk[b].lo; i < s->blk[b].hi; i++) owner[i] = (uint32_t)b;
     s->defer = calloc(s->n, 1);
-    if (!s->defer) { free(owner); return SF_ENOMEM; }
-    uint32_t *cnt = calloc((size_t)T + 1, sizeof *cnt);
-    if (!cnt) { free(owner); return SF_ENOMEM; }
-    uint64_t total = 0;
-    for (uint32_t q = 0; q < s->ne; q++)
-        if (owner[s->si[q]] != owner[s->sp[q].j]) { cnt[owner[s->sp[q].j]]++; total++; }
-    s->in_sp = malloc(sizeof *s->in_sp * (total ? total : 1));
-    if (!s->in_sp) { free(owner); free(cnt); return SF_ENOMEM; }
-    uint32_t off = 0;
-    for (int b = 0; b < T; b++) { s->blk[b].in_lo = s->blk[b].in_hi = off; off += cnt[b]; }
-    for (uint32_t q = 0; q < s->ne; q++)
-        if (owner[s->si[q]] != owner[s->sp[q].j]) s->in_sp[s->blk[owner[s->sp[q].j]].in_hi++] = q;
-    free(owner);
-    free(cnt);
-    return SF_OK;
+    if (!s->blk || !s->busy || !s->claim || !s->defer) return SF_ENOMEM;
+    for (int i = 0; i < 3 * s->nthreads; i++) atomic_init(&s->claim[i], 0);
+    return sf__sim_partition_equal(s);
 }
 
 /* The arrays the step streams through (x, xn, v, f, inv_m) in one allocation, each
@@ -238,7 +208,7 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
     s->n = n; s->ne = ne; s->nt = nt;
     s->nthreads = thread_count(s);
     if (node_arena(s)) goto nomem;
-    ALLOC(s->xpub, 3 * (size_t)n); ALLOC(s->x0, 3 * (size_t)n); ALLOC(s->m, n); ALLOC(s->dloss, n);
+    ALLOC(s->xpub, 3 * (size_t)n); ALLOC(s->x0, 3 * (size_t)n); ALLOC(s->m, n);
     ALLOC(s->row, (size_t)n + 1); ALLOC(s->sp, ne);
     ALLOC(s->spk, ne); ALLOC(s->spl0, ne); ALLOC(s->splc, ne); ALLOC(s->k0, ne); ALLOC(s->eps_th, ne);
     ALLOC(s->si, ne); ALLOC(s->int_of, ne); ALLOC(s->cand, ne); ALLOC(s->broken, ne);
@@ -298,7 +268,10 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
             s->c[q] = opt->zeta * 2.0 * sqrt(s->spk[q] * mi * mj / (mi + mj));
         }
     }
-    if (opt->zeta > 0 || opt->gamma > 0) ALLOC(s->fd, 4 * (size_t)n); /* [n][4], as f */
+    if (opt->zeta > 0 || opt->gamma > 0) { /* [n][4], as f; the loss of each node */
+        ALLOC(s->fd, 4 * (size_t)n);
+        ALLOC(s->dloss, n);
+    }
     if (nt) {
         ALLOC(s->tri, 3 * (size_t)nt); ALLOC(s->tri_sp, 3 * (size_t)nt); ALLOC(s->tri_on, nt);
         memcpy(s->tri, net->tri, sizeof *s->tri * 3 * nt);

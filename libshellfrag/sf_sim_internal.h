@@ -22,6 +22,12 @@ typedef struct sf__spring {
 
 /* Thread block: nodes [lo, hi); incoming cross springs in[in_lo .. in_hi) (spring ids
  * whose lower node is below lo and upper node inside the block, sorted by id). */
+typedef struct sf__break {
+    uint64_t step;
+    double strain;
+    uint32_t spring, pad_;
+} sf__break;
+
 typedef struct sf__block {
     uint32_t lo, hi, in_lo, in_hi;
     uint32_t n_cand;
@@ -35,12 +41,12 @@ struct sf_sim {
     sf_sim_options opt;
     atomic_int stop;
     int nthreads;
-    /* thread blocks: 1 with one thread, else SF__BLOCKS_PER_THREAD per thread. Thread t
-     * does its own share first (the same blocks every step, so their data stay in its
-     * core's caches), then takes what is left of the others' (the cores of a shared host
-     * can run at unequal speeds: a 1.6x difference was seen between the two of a VM,
-     * and with a fixed split the fast one waits for the slow one at every step) */
+    /* thread blocks: one per thread, their boundaries moved with the measured speeds
+     * of the cores (sf_sim_balance.c). Thread t does block t (the same every step, so
+     * its data stay in its core's caches), then any block not yet taken. */
     int nblocks;
+    uint32_t balance_steps; /* steps since the last re-partition */
+    double *busy;           /* [nblocks] seconds in the force phase since then */
     atomic_uint *claim; /* [3][nthreads] blocks taken of each thread's share, per phase */
 
     uint32_t n, ne, nt, nh;
@@ -100,6 +106,7 @@ struct sf_sim {
     /* thread blocks */
     sf__block *blk;    /* [nblocks] */
     uint32_t *in_sp;   /* incoming cross springs of all blocks */
+    size_t cap_in_sp;
 
     /* state */
     double t, dt, dt_limit, omega_b, radius, z_wall, kwall, t_last_break;
@@ -114,8 +121,9 @@ struct sf_sim {
                           drift of every node (one_step) */
     int predrift_bad;  /* and a node diverged in that drift: the next step reports it */
 
-    /* break log */
-    sf_sim_break *log;
+    /* break log (the caller's sf_sim_break without the derived time = step dt and the
+     * struct size: 24 bytes a break instead of 32) */
+    sf__break *log;
     size_t n_log, cap_log;
 
     /* callbacks and output (not saved) */
@@ -129,7 +137,7 @@ struct sf_sim {
     size_t n_pvd, cap_pvd;
 };
 
-#define SF__BLOCKS_PER_THREAD 4
+#define SF__BALANCE_EVERY 50
 
 /* Node i's position in the internal [n][4] array y (s->x, s->xn, s->xprev). */
 #define SF_X4(y, i) ((y) + 4 * (size_t)(i))
@@ -158,6 +166,15 @@ uint32_t sf__sim_rows_avx2(sf_sim_t *s, sf__block *B, uint32_t *cand, double hki
 uint32_t sf__sim_rows_damped_avx2(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkick,
                                   int predrift);
 int sf__sim_have_avx2(void);
+/* The blocks' node bounds bnd[0 .. nblocks] (0 = bnd[0] < bnd[1] < .. < bnd[nblocks] =
+ * n) and their incoming springs; SF_ENOMEM leaves the old partition. Only between
+ * steps: no deferred drift may be pending (one_step). */
+int sf__sim_partition(sf_sim_t *s, const uint32_t *bnd);
+/* Equal spring counts per block. */
+int sf__sim_partition_equal(sf_sim_t *s);
+/* Called before each step: every SF__BALANCE_EVERY steps, move the boundaries toward
+ * the speeds measured in s->busy. */
+void sf__sim_balance(sf_sim_t *s);
 /* Derived per-spring data (sp_on) from the records, after they were set wholesale
  * (build, checkpoint load). */
 void sf__sim_springs_changed(sf_sim_t *s);
@@ -168,6 +185,8 @@ void sf__sim_unpublish(sf_sim_t *s);
 int sf__sim_output_step(sf_sim_t *s);
 void sf__sim_energy(const sf_sim_t *s, sf_sim_energy *e);
 int sf__sim_log_push(sf_sim_t *s, uint32_t spring_ext, double strain);
+/* Break k of the log as the caller's record. */
+sf_sim_break sf__sim_log_get(const sf_sim_t *s, size_t k);
 double sf__hinge_angle(const double *xa, const double *xb, const double *xc, const double *xd,
                        double *ga, double *gb, double *gc, double *gd);
 

@@ -98,14 +98,17 @@ int sf_sim_save(const sf_sim_t *s, const char *path)
     put(&b, s->xpub, sizeof(double) * 3 * s->n); /* published: s->x as [n][3] */
     put(&b, s->v, sizeof(double) * 3 * s->n);
     for (uint32_t i = 0; i < s->n; i++) put(&b, s->f + 4 * (size_t)i, sizeof(double) * 3);
-    put(&b, s->dloss, sizeof(double) * s->n);
+    for (uint32_t i = 0; i < s->n; i++) put_f64(&b, s->dloss ? s->dloss[i] : 0.0);
     if (s->fd)
         for (uint32_t i = 0; i < s->n; i++) put(&b, s->fd + 4 * (size_t)i, sizeof(double) * 3);
     put(&b, s->broken, s->ne);
     if (s->nt) put(&b, s->tri_on, s->nt);
     if (s->nh) put(&b, s->h_on, s->nh);
     put_u64(&b, (uint64_t)s->n_log);
-    put(&b, s->log, sizeof(sf_sim_break) * s->n_log);
+    for (size_t k = 0; k < s->n_log; k++) {
+        const sf_sim_break e = sf__sim_log_get(s, k);
+        put(&b, &e, sizeof e);
+    }
     if (b.bad) { free(b.p); return sf__fail(NULL, SF_ENOMEM, "sf_sim_save: out of memory"); }
     uint8_t hdr[CKPT_HEADER];
     memcpy(hdr, CKPT_MAGIC, 8);
@@ -174,7 +177,11 @@ int sf_sim_load_buffer(sf_sim_t **out, const void *data, size_t size)
     uint64_t nb = get_u64(&r);
     get_arr(&r, s->xpub, 3 * (size_t)n, 8); get_arr(&r, s->v, 3 * (size_t)n, 8);
     for (uint32_t i = 0; i < n; i++) get_arr(&r, s->f + 4 * (size_t)i, 3, 8);
-    get_arr(&r, s->dloss, n, 8);
+    for (uint32_t i = 0; i < n; i++) { /* undamped: no loss, stored as 0 */
+        const double d = get_f64(&r);
+        if (s->dloss) s->dloss[i] = d;
+        else if (d != 0) BAD("checkpoint: damping loss %g at node %u of an undamped run", d, i);
+    }
     if (s->fd)
         for (uint32_t i = 0; i < n; i++) get_arr(&r, s->fd + 4 * (size_t)i, 3, 8);
     get_arr(&r, s->broken, ne, 1);
@@ -212,16 +219,19 @@ int sf_sim_load_buffer(sf_sim_t **out, const void *data, size_t size)
     s->n_log = 0;
     if (nl) {
         if (nl > s->cap_log) {
-            sf_sim_break *lg = realloc(s->log, sizeof *lg * nl);
+            sf__break *lg = realloc(s->log, sizeof *lg * nl);
             if (!lg) { rc = sf__fail(NULL, SF_ENOMEM, "checkpoint: out of memory"); goto done; }
             s->log = lg;
             s->cap_log = nl;
         }
-        get_arr(&r, s->log, nl, sizeof(sf_sim_break));
-        s->n_log = nl;
-        for (size_t i = 0; i < nl; i++)
-            if (s->log[i].spring >= ne || s->log[i].struct_size != sizeof(sf_sim_break))
+        for (size_t i = 0; i < nl; i++) {
+            sf_sim_break e = {0};
+            get_arr(&r, &e, 1, sizeof e);
+            if (e.spring >= ne || e.struct_size != sizeof(sf_sim_break) || e.step > s->steps)
                 BAD("checkpoint: bad break event %zu", i);
+            s->log[i] = (sf__break){.step = e.step, .strain = e.strain, .spring = e.spring};
+        }
+        s->n_log = nl;
     }
     s->forces_valid = 1;
 done:

@@ -638,6 +638,7 @@ static int one_step(sf_sim_t *s, int predrift)
     s->t = (double)s->steps * s->dt;
     s->predrifted = 0;
     if (drifted && s->predrift_bad) return diverged_error(s); /* this step's drift */
+    sf__sim_balance(s); /* no deferred drift is pending here */
     /* Few synchronisation points per step: fork and join when the kick is fused and the
      * last step drifted ahead (the breaks are then applied after the join); a barrier
      * after the drift when it did not; otherwise one more barrier and a single-threaded
@@ -656,7 +657,11 @@ static int one_step(sf_sim_t *s, int predrift)
         /* every thread reads the same flags after the barrier: all skip, or none */
         if (!any_diverged(s)) {
             k = 0;
-            while ((b = take_block(s, PHASE_FORCES, t, &k)) >= 0) block_forces(s, b, hkick, pre);
+            while ((b = take_block(s, PHASE_FORCES, t, &k)) >= 0) {
+                const double t0 = T > 1 ? omp_get_wtime() : 0;
+                block_forces(s, b, hkick, pre);
+                if (T > 1) s->busy[b] += omp_get_wtime() - t0; /* for sf__sim_balance */
+            }
             if (!fused) {
 #pragma omp barrier
 #pragma omp single
@@ -785,7 +790,7 @@ void sf__sim_energy(const sf_sim_t *s, sf_sim_energy *e)
     for (uint32_t i = 0; i < s->n; i++) {
         const double *v = s->v + 3 * i;
         kin += 0.5 * s->m[i] * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-        dm += s->dloss[i];
+        if (s->dloss) dm += s->dloss[i];
         double pen = s->z_wall - SF_X(s, i)[2];
         if (s->kwall > 0 && pen > 0) wl += 0.5 * s->kwall * s->m[i] * pen * pen;
     }

@@ -1,0 +1,129 @@
+/*
+ * Thread blocks: the partition of the nodes into contiguous blocks (one per thread, in
+ * Hilbert order, so each is a compact patch of the shell) and its adaptation to the
+ * speeds of the cores.
+ *
+ * Why adaptive: the cores of a shared host run at unequal and changing speeds (on the
+ * VM this was tuned on, one core ran the same single-thread simulation at 2.7 and the
+ * other at 4.1 ns per spring-step, and which one was slow changed within minutes).
+ * With a fixed equal split the fast core waits for the slow one at every step; finer
+ * blocks shared out at run time cost more springs across block boundaries (computed
+ * twice, reading the other core's nodes: at N = 23,000, eight blocks have 2046 of them,
+ * two blocks about 500) and still balance only to a block. So there is one block per
+ * thread, and every SF__BALANCE_EVERY steps the boundaries move toward spring counts
+ * proportional to the measured speed of each block's thread. Any partition gives the
+ * same sums (sf_sim_step.c), so results do not depend on it.
+ */
+#include <stdlib.h>
+
+#include "sf_sim_internal.h"
+
+/* Block of node i under the node bounds bnd[0 .. nb] (bnd[0] = 0, bnd[nb] = n). */
+static int block_of(const uint32_t *bnd, int nb, uint32_t i)
+{
+    int lo = 0, hi = nb - 1;
+    while (lo < hi) {
+        const int mid = (lo + hi + 1) / 2;
+        if (i >= bnd[mid]) lo = mid;
+        else hi = mid - 1;
+    }
+    return lo;
+}
+
+int sf__sim_partition(sf_sim_t *s, const uint32_t *bnd)
+{
+    const int nb = s->nblocks;
+    uint32_t *cnt = calloc((size_t)nb, sizeof *cnt);
+    if (!cnt) return SF_ENOMEM;
+    size_t total = 0;
+    for (int b = 0; b < nb; b++)
+        for (uint32_t q = s->row[bnd[b]]; q < s->row[bnd[b + 1]]; q++)
+            if (s->sp[q].j >= bnd[b + 1]) { cnt[block_of(bnd, nb, s->sp[q].j)]++; total++; }
+    if (total > s->cap_in_sp || !s->in_sp) {
+        uint32_t *p = realloc(s->in_sp, sizeof *p * (total ? total : 1));
+        if (!p) { free(cnt); return SF_ENOMEM; } /* the old partition stays valid */
+        s->in_sp = p;
+        s->cap_in_sp = total ? total : 1;
+    }
+    uint32_t off = 0;
+    for (int b = 0; b < nb; b++) {
+        sf__block *B = s->blk + b;
+        B->lo = bnd[b];
+        B->hi = bnd[b + 1];
+        B->in_lo = B->in_hi = off;
+        off += cnt[b];
+    }
+    /* in spring order within each block's list */
+    for (int b = 0; b < nb; b++)
+        for (uint32_t q = s->row[bnd[b]]; q < s->row[bnd[b + 1]]; q++)
+            if (s->sp[q].j >= bnd[b + 1]) {
+                sf__block *B = s->blk + block_of(bnd, nb, s->sp[q].j);
+                s->in_sp[B->in_hi++] = q;
+            }
+    free(cnt);
+    return SF_OK;
+}
+
+/* First node whose row starts at or after spring `target` (row is nondecreasing). */
+static uint32_t node_at_spring(const sf_sim_t *s, uint64_t target)
+{
+    uint32_t lo = 0, hi = s->n;
+    while (lo < hi) {
+        const uint32_t mid = lo + (hi - lo) / 2;
+        if (s->row[mid] < target) lo = mid + 1;
+        else hi = mid;
+    }
+    return lo;
+}
+
+int sf__sim_partition_equal(sf_sim_t *s)
+{
+    const int nb = s->nblocks;
+    uint32_t *bnd = malloc(sizeof *bnd * ((size_t)nb + 1));
+    if (!bnd) return SF_ENOMEM;
+    bnd[0] = 0;
+    for (int b = 1; b < nb; b++) bnd[b] = node_at_spring(s, (uint64_t)s->ne * (uint64_t)b / (uint64_t)nb);
+    bnd[nb] = s->n;
+    int rc = sf__sim_partition(s, bnd);
+    free(bnd);
+    return rc;
+}
+
+void sf__sim_balance(sf_sim_t *s)
+{
+    const int nb = s->nblocks;
+    if (nb < 2 || ++s->balance_steps < SF__BALANCE_EVERY) return;
+    s->balance_steps = 0;
+    double *busy = s->busy, speed_sum = 0;
+    uint32_t *bnd = malloc(sizeof *bnd * ((size_t)nb + 1));
+    double *speed = malloc(sizeof *speed * (size_t)nb);
+    int ok = bnd && speed;
+    for (int b = 0; ok && b < nb; b++) {
+        const double springs = (double)(s->row[s->blk[b].hi] - s->row[s->blk[b].lo]);
+        ok = busy[b] > 0 && springs > 0;
+        speed[b] = ok ? springs / busy[b] : 0;
+        speed_sum += speed[b];
+    }
+    /* move each boundary halfway to the spring count the speeds ask for (measurements
+     * of 50 steps are noisy), and only if some boundary moves by 0.2% of the springs:
+     * a new partition scans all springs once, about a step's time */
+    int moved = 0;
+    if (ok) {
+        double cum = 0;
+        bnd[0] = 0;
+        bnd[nb] = s->n;
+        for (int b = 1; b < nb; b++) {
+            cum += speed[b - 1];
+            const double old = (double)s->row[s->blk[b].lo];
+            const double target = 0.5 * (old + (double)s->ne * cum / speed_sum);
+            bnd[b] = node_at_spring(s, (uint64_t)target);
+            if (bnd[b] <= bnd[b - 1]) bnd[b] = bnd[b - 1] + 1; /* nonempty blocks */
+            if (fabs(target - old) > 0.002 * s->ne) moved = 1;
+        }
+        for (int b = nb - 1; b > 0 && bnd[b] >= bnd[b + 1]; b--) bnd[b] = bnd[b + 1] - 1;
+    }
+    if (moved) (void)sf__sim_partition(s, bnd); /* out of memory: the old one stays */
+    for (int b = 0; b < nb; b++) busy[b] = 0;
+    free(bnd);
+    free(speed);
+}

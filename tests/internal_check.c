@@ -1,0 +1,134 @@
+/*
+ * Check suite for library internals that the public API cannot reach: the thread-block
+ * partition (sf_sim_balance.c). Linked against the static library, whose hidden
+ * symbols an executable can still link to. Run by `make check-c`.
+ */
+#include <check.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "sf_sim_internal.h"
+#include "shellfrag/sf_mesh.h"
+
+static sf_mesh_t *mesh_n(uint32_t n, uint64_t seed)
+{
+    sf_mesh_options mo;
+    ck_assert_int_eq(SF_MESH_OPTIONS_DEFAULT(&mo), SF_OK);
+    mo.n_points = n;
+    mo.seed = seed;
+    sf_mesh_t *m = NULL;
+    ck_assert_int_eq(sf_mesh_create(&m, &mo), SF_OK);
+    return m;
+}
+
+static sf_sim_t *sim_n(const sf_mesh_t *m, uint32_t threads, double zeta)
+{
+    sf_sim_options o;
+    ck_assert_int_eq(SF_SIM_OPTIONS_DEFAULT(&o), SF_OK);
+    o.v0 = 0.05;
+    o.zeta = zeta;
+    o.threads = threads;
+    sf_sim_t *s = NULL;
+    ck_assert_int_eq(sf_sim_create(&s, m, &o), SF_OK);
+    return s;
+}
+
+/* The incoming springs of every block, recomputed by brute force. */
+static void assert_partition_consistent(const sf_sim_t *s)
+{
+    ck_assert_uint_eq(s->blk[0].lo, 0);
+    ck_assert_uint_eq(s->blk[s->nblocks - 1].hi, s->n);
+    uint32_t k = 0;
+    for (int b = 0; b < s->nblocks; b++) {
+        const sf__block *B = s->blk + b;
+        ck_assert_uint_lt(B->lo, B->hi);
+        if (b > 0) ck_assert_uint_eq(B->lo, s->blk[b - 1].hi);
+        ck_assert_uint_eq(B->in_lo, k);
+        for (uint32_t q = 0; q < s->ne; q++)
+            if (s->si[q] < B->lo && s->sp[q].j >= B->lo && s->sp[q].j < B->hi) {
+                ck_assert_uint_lt(k, B->in_hi);
+                ck_assert_uint_eq(s->in_sp[k++], q);
+            }
+        ck_assert_uint_eq(B->in_hi, k);
+    }
+}
+
+/* Re-partitioning between any two calls changes no bit: 2 and 3 threads (fused kick
+ * with the drift ahead; damped, without) against one thread. */
+START_TEST(any_partition_same_bits)
+{
+    const uint32_t T = 2 + (uint32_t)(_i & 1);
+    const double zeta = _i < 2 ? 0.0 : 0.5;
+    sf_mesh_t *m = mesh_n(3000, 31);
+    sf_sim_t *a = sim_n(m, 1, zeta), *b = sim_n(m, T, zeta);
+    ck_assert_int_eq(b->nblocks, (int)T);
+    uint64_t rng = 12345;
+    uint32_t bnd[4];
+    for (int call = 0; call < 12; call++) {
+        ck_assert_int_eq(sf_sim_step(a, 25), SF_OK);
+        ck_assert_int_eq(sf_sim_step(b, 25), SF_OK);
+        /* random bounds, nonempty blocks */
+        bnd[0] = 0;
+        bnd[T] = b->n;
+        for (uint32_t t = 1; t < T; t++) {
+            rng = rng * 6364136223846793005ULL + 1442695040888963407ULL;
+            const uint32_t room = b->n - (T - t) - bnd[t - 1] - 1;
+            bnd[t] = bnd[t - 1] + 1 + (uint32_t)((rng >> 33) % (room + 1));
+        }
+        ck_assert_int_eq(sf__sim_partition(b, bnd), SF_OK);
+        assert_partition_consistent(b);
+    }
+    ck_assert_uint_gt(sf_sim_n_broken(a), 0);
+    ck_assert_uint_eq(sf_sim_n_broken(a), sf_sim_n_broken(b));
+    ck_assert(memcmp(sf_sim_positions(a, NULL), sf_sim_positions(b, NULL), 24 * a->n) == 0);
+    ck_assert(memcmp(sf_sim_velocities(a, NULL), sf_sim_velocities(b, NULL), 24 * a->n) == 0);
+    ck_assert(memcmp(sf_sim_broken(a, NULL), sf_sim_broken(b, NULL), a->ne) == 0);
+    sf_sim_free(a);
+    sf_sim_free(b);
+    sf_mesh_free(m);
+}
+END_TEST
+
+/* A block whose thread took twice as long per spring gets fewer springs: halfway from
+ * the equal split (1/2 of the springs) to the split the speeds ask for (1/3). */
+START_TEST(balance_follows_speeds)
+{
+    sf_mesh_t *m = mesh_n(3000, 37);
+    sf_sim_t *s = sim_n(m, 2, 0.0);
+    const double ne = (double)s->ne;
+    ck_assert_double_eq_tol((double)s->row[s->blk[1].lo], 0.5 * ne, 0.01 * ne);
+    for (int k = 0; k < SF__BALANCE_EVERY; k++) {
+        const double w0 = (double)s->row[s->blk[0].hi], w1 = ne - w0;
+        s->busy[0] = 2e-9 * w0; /* 2 ns per spring */
+        s->busy[1] = 1e-9 * w1;
+        sf__sim_balance(s);
+    }
+    ck_assert_double_eq_tol((double)s->row[s->blk[1].lo], 5.0 / 12.0 * ne, 0.01 * ne);
+    ck_assert(s->busy[0] == 0 && s->busy[1] == 0);
+    assert_partition_consistent(s);
+    /* balanced (both blocks took the same time): no move */
+    const uint32_t lo1 = s->blk[1].lo;
+    for (int k = 0; k < SF__BALANCE_EVERY; k++) {
+        s->busy[0] = s->busy[1] = 1e-4;
+        sf__sim_balance(s);
+    }
+    ck_assert_uint_eq(s->blk[1].lo, lo1);
+    sf_sim_free(s);
+    sf_mesh_free(m);
+}
+END_TEST
+
+int main(void)
+{
+    Suite *su = suite_create("internal");
+    TCase *c = tcase_create("partition");
+    tcase_set_timeout(c, 120);
+    tcase_add_loop_test(c, any_partition_same_bits, 0, 4);
+    tcase_add_test(c, balance_follows_speeds);
+    suite_add_tcase(su, c);
+    SRunner *r = srunner_create(su);
+    srunner_run_all(r, CK_NORMAL);
+    const int failed = srunner_ntests_failed(r);
+    srunner_free(r);
+    return failed ? EXIT_FAILURE : EXIT_SUCCESS;
+}
