@@ -36,8 +36,8 @@ lammps() { # data steps dt skin ranks commcut -> loop time, bonds off, peak RSS 
 }
 
 printf "sim bench; load average %s on this shared machine\n" "$(cut -d' ' -f1 /proc/loadavg)"
-printf "%-9s %-7s %6s %9s %9s %9s %9s %9s %9s %8s %8s %8s %9s %9s\n" N case steps "ours 1t" "other core" "ours 2t" \
-    "2t/1t" "2t ideal" "LAMMPS1" "LMP/ours" "LAMMPS2" "broken" "B/node" "LMP B/nd"
+printf "%-9s %-7s %6s %9s %9s %9s %9s %9s %9s %8s %8s %8s %9s %9s %9s\n" N case steps "ours 1t" "other core" "ours 2t" \
+    "2t/1t" "2t ideal" "LAMMPS1" "LMP/ours" "LAMMPS2" "broken" "B/node" "B/nd 2t" "LMP B/nd"
 for N in 23000 1000000; do
     if [ "$N" = 1000000 ] && [ "${SIM_BENCH_BIG:-1}" = 0 ]; then continue; fi
     if [ "$N" = 23000 ]; then K=2000; else K=200; fi
@@ -65,6 +65,7 @@ for N in 23000 1000000; do
         else o1=$b1; o1b=$b0; fastcore=1; fi
         cp "$T/c$fastcore" "$T/o1"
         br=$(field "$T/o1" broken); mem=$(field "$T/o1" mem_bytes_per_node)
+        mem2=$(field "$T/o2" mem_bytes_per_node) # with threads: a second position buffer
         l1="-"; l2="-"; lrss="-"
         if [ $have_lmp = 1 ]; then
             # quartic softens to zero tangent stiffness at eps_c/3: with our eps_c = 0.02 the
@@ -84,9 +85,9 @@ for N in 23000 1000000; do
             fi
             rm -f "$T/net.data"
         fi
-        awk -v N=$N -v c=$c -v K=$K -v o1=$o1 -v o1b=$o1b -v o2=$o2 -v l1=$l1 -v l2=$l2 -v br=$br -v m=$mem -v lr=$lrss 'BEGIN{
-            printf "%-9s %-7s %6d %9.3g %9.3g %9.3g %8.2fx %8.2fx %9s %8s %8s %9s %9.0f %9s\n", N, c, K, o1, o1b, o2, o1/o2,
-              1 + o1/o1b, l1, (l1 == "-") ? "-" : sprintf("%.2fx", l1/o1), l2, br, m, lr }'
+        awk -v N=$N -v c=$c -v K=$K -v o1=$o1 -v o1b=$o1b -v o2=$o2 -v l1=$l1 -v l2=$l2 -v br=$br -v m=$mem -v m2=$mem2 -v lr=$lrss 'BEGIN{
+            printf "%-9s %-7s %6d %9.3g %9.3g %9.3g %8.2fx %8.2fx %9s %8s %8s %9s %9.0f %9.0f %9s\n", N, c, K, o1, o1b, o2, o1/o2,
+              1 + o1/o1b, l1, (l1 == "-") ? "-" : sprintf("%.2fx", l1/o1), l2, br, m, m2, lr }'
     done
 done
 # Ours against the plain scalar velocity-Verlet loop (perf-anchors 5.2 "scatter+int")
@@ -116,5 +117,6 @@ done
 echo "ns = nanoseconds per initial spring per step; broken = ours/LAMMPS after the run (1 thread);"
 echo "other core = ours 1t pinned to the other core; 2t ideal = 1 + (1t / other core), the"
 echo "best two threads can do on cores of these two speeds;"
-echo "B/node = our memory beyond the mesh per node (LAMMPS: peak RSS per node, whole process)"
+echo "B/node = our memory beyond the mesh per node, 1 thread (B/nd 2t: 2 threads; LAMMPS:"
+echo "peak RSS per node, whole process)"
 echo "targets: ours 1t <= 2.5 ns (23k), <= 5 ns (1M); 2t/1t >= 1.8x; B/node <= 500"

@@ -161,6 +161,10 @@ void sf__sim_compute_forces(sf_sim_t *s, int advanced);
  * written to cand. Only call when sf__sim_have_avx2(). */
 uint32_t sf__sim_rows_avx2(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkick,
                            int predrift);
+/* The incoming springs of block B four at a time, undamped: f_j -= g d for our node j,
+ * candidates' j flagged (predrift), bitwise as the scalar loop of block_springs; returns
+ * the index into in_sp where it stopped (the last < 4 are left to the scalar loop). */
+uint32_t sf__sim_incoming_avx2(sf_sim_t *s, const sf__block *B, int predrift);
 /* The same for the damped loop (dashpots): f and fd as the scalar loop, then the fused
  * damped kick (and drift) when hkick != 0. */
 uint32_t sf__sim_rows_damped_avx2(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkick,

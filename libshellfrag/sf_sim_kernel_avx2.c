@@ -54,13 +54,15 @@ AVX2 void add_pair(double *f, uint32_t a4, uint32_t j4, uint32_t hi4, __m256d gd
                    const int last)
 {
     /* the arguments are 4 a, 4 j, 4 hi (ends4): f_a at byte 8 (4 a); unaligned forms:
-     * fd comes from calloc (as fast as the aligned ones on f) */
+     * fd comes from calloc (as fast as the aligned ones on f). last = 2: f_j only (an
+     * incoming spring, sf__sim_incoming_avx2) */
     __m256d t;
-    __asm__ volatile("vaddpd (%[f],%q[a],8), %[g], %[t]\n\t"
-                     "vmovupd %[t], (%[f],%q[a],8)"
-                     : [t] "=&x"(t)
-                     : [f] "r"(f), [a] "r"((uint64_t)a4), [g] "x"(gd)
-                     : "memory");
+    if (last != 2)
+        __asm__ volatile("vaddpd (%[f],%q[a],8), %[g], %[t]\n\t"
+                         "vmovupd %[t], (%[f],%q[a],8)"
+                         : [t] "=&x"(t)
+                         : [f] "r"(f), [a] "r"((uint64_t)a4), [g] "x"(gd)
+                         : "memory");
     if (last || j4 < hi4)
         __asm__ volatile("vmovupd (%[f],%q[j],8), %[t]\n\t"
                          "vsubpd %[g], %[t], %[t]\n\t"
@@ -278,6 +280,48 @@ __attribute__((target("avx2"))) uint32_t sf__sim_rows_avx2(sf_sim_t *s, sf__bloc
                          : rows(s, B, cand, hkick, predrift, 0);
 }
 
+/* Incoming springs (from lower blocks) four at a time: their ends and parameters come
+ * through the list in_sp (scalar loads), the lanes do the operations of group4, and
+ * each adds only the reaction -g d to its node j, in list (= spring) order. About 700
+ * of the 69,000 springs at N = 23,000 with two threads, but scalar they cost ~6% of a
+ * thread's step (a scalar sqrt and divide each). */
+__attribute__((target("avx2"))) uint32_t sf__sim_incoming_avx2(sf_sim_t *s, const sf__block *B,
+                                                              int predrift)
+{
+    const double *restrict x = s->x;
+    double *f = s->f;
+    const uint32_t *restrict in = s->in_sp, *restrict e = s->ends4;
+    uint32_t p = B->in_lo;
+    for (; p + 4 <= B->in_hi; p += 4) {
+        const uint32_t q0 = in[p], q1 = in[p + 1], q2 = in[p + 2], q3 = in[p + 3];
+        const uint32_t j0 = e[2 * q0 + 1], j1 = e[2 * q1 + 1], j2 = e[2 * q2 + 1], j3 = e[2 * q3 + 1];
+#define SF_D(q, j) _mm256_sub_pd(_mm256_load_pd(SF_AT4(x, j)), _mm256_load_pd(SF_AT4(x, e[2 * (q)])))
+        const __m256d d0 = SF_D(q0, j0), d1 = SF_D(q1, j1), d2 = SF_D(q2, j2), d3 = SF_D(q3, j3);
+#undef SF_D
+        __m256d dx, dy, dz;
+        transpose3(d0, d1, d2, d3, &dx, &dy, &dz);
+        const __m256d r2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+                                         _mm256_mul_pd(dz, dz));
+#define SF_P(a) _mm256_set_pd(a[q3], a[q2], a[q1], a[q0])
+        const __m256d kk = SF_P(s->spk), l0 = SF_P(s->spl0), lc = SF_P(s->splc);
+#undef SF_P
+        const __m256d r = _mm256_sqrt_pd(r2);
+        const __m256d g = _mm256_div_pd(_mm256_mul_pd(kk, _mm256_sub_pd(r, l0)), r);
+        const int brk = _mm256_movemask_pd(_mm256_cmp_pd(r, lc, _CMP_GT_OQ));
+        if (predrift && __builtin_expect(brk != 0, 0)) {
+            const uint32_t j4[4] = {j0, j1, j2, j3};
+            for (int k = 0; k < 4; k++)
+                if (brk >> k & 1) s->defer[j4[k] / 4] = 1;
+        }
+        /* f_j -= g d: add_pair's second half (j is always ours here) */
+        add_pair(f, j0, j0, 0, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0x00), d0), 2);
+        add_pair(f, j1, j1, 0, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0x55), d1), 2);
+        add_pair(f, j2, j2, 0, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0xaa), d2), 2);
+        add_pair(f, j3, j3, 0, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0xff), d3), 2);
+    }
+    return p;
+}
+
 /* The damped loop (dashpots along the springs, sf_sim_step.c block_springs with
  * damped): the same flat loop, four springs at a time, with the relative velocity
  * w = v_j - v_i of each spring; each lane does the scalar operations in the scalar
@@ -441,6 +485,12 @@ uint32_t sf__sim_rows_damped_avx2(sf_sim_t *s, sf__block *B, uint32_t *cand, dou
 {
     (void)s; (void)B; (void)cand; (void)hkick; (void)predrift;
     return 0;
+}
+
+uint32_t sf__sim_incoming_avx2(sf_sim_t *s, const sf__block *B, int predrift)
+{
+    (void)s; (void)predrift;
+    return B->in_lo;
 }
 
 #endif

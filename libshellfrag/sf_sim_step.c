@@ -92,8 +92,11 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
      * it when there was no drift) */
     if (fd)
         for (uint32_t i = lo; i < hi; i++) fd[4 * i] = fd[4 * i + 1] = fd[4 * i + 2] = 0.0;
-    /* springs from lower blocks, in spring order: only the reaction on our node j */
-    for (uint32_t p = B->in_lo; p < B->in_hi; p++) {
+    /* springs from lower blocks, in spring order: only the reaction on our node j (the
+     * AVX2 kernel does four at a time, the undamped ones; p is where it stopped) */
+    uint32_t p = B->in_lo;
+    if (s->simd && !damped) p = sf__sim_incoming_avx2(s, B, predrift);
+    for (; p < B->in_hi; p++) {
         const uint32_t q = s->in_sp[p], i = s->si[q], j = sp[q].j;
         const double dx = x[4 * j] - x[4 * i], dy = x[4 * j + 1] - x[4 * i + 1],
                      dz = x[4 * j + 2] - x[4 * i + 2];
