@@ -103,6 +103,21 @@ AVX2 void transpose3(__m256d d0, __m256d d1, __m256d d2, __m256d d3, __m256d *x,
     *z = _mm256_permute2f128_pd(t0, t2, 0x31);
 }
 
+/* The force factor g = (k (r - l0)) / r of four springs from their d = x_j - x_i, with
+ * r^2 = (dx dx + dy dy) + dz dz, and their break test r > lcrit (a lane mask). */
+AVX2 __m256d force_factor(__m256d d0, __m256d d1, __m256d d2, __m256d d3, __m256d kk,
+                          __m256d l0, __m256d lc, int *brk)
+{
+    __m256d dx, dy, dz;
+    transpose3(d0, d1, d2, d3, &dx, &dy, &dz);
+    const __m256d r2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+                                     _mm256_mul_pd(dz, dz));
+    const __m256d r = _mm256_sqrt_pd(r2);
+    const __m256d g = _mm256_div_pd(_mm256_mul_pd(kk, _mm256_sub_pd(r, l0)), r);
+    *brk = _mm256_movemask_pd(_mm256_cmp_pd(r, lc, _CMP_GT_OQ));
+    return g;
+}
+
 /* k, l0, lcrit of springs q .. q+3 */
 AVX2 void spring_params(const sf_sim_t *s, uint32_t q, __m256d *k, __m256d *l0, __m256d *lc)
 {
@@ -218,15 +233,10 @@ AVX2 void group4(sf_sim_t *s, uint32_t q, uint32_t qend, uint32_t hi, uint32_t *
 #define SF_D(a, j) _mm256_sub_pd(_mm256_load_pd(SF_AT4(x, j)), _mm256_load_pd(SF_AT4(x, a)))
     const __m256d d0 = SF_D(a0, j0), d1 = SF_D(a1, j1), d2 = SF_D(a2, j2), d3 = SF_D(a3, j3);
 #undef SF_D
-    __m256d dx, dy, dz;
-    transpose3(d0, d1, d2, d3, &dx, &dy, &dz);
-    const __m256d r2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
-                                     _mm256_mul_pd(dz, dz));
     __m256d kk, l0, lc;
     spring_params(s, q, &kk, &l0, &lc);
-    const __m256d r = _mm256_sqrt_pd(r2);
-    const __m256d g = _mm256_div_pd(_mm256_mul_pd(kk, _mm256_sub_pd(r, l0)), r);
-    const int brk = _mm256_movemask_pd(_mm256_cmp_pd(r, lc, _CMP_GT_OQ));
+    int brk;
+    const __m256d g = force_factor(d0, d1, d2, d3, kk, l0, lc, &brk);
     if (__builtin_expect(brk != 0, 0))
         for (uint32_t e = 0; e < 4; e++)
             if (brk >> e & 1) {
@@ -298,16 +308,10 @@ __attribute__((target("avx2"))) uint32_t sf__sim_incoming_avx2(sf_sim_t *s, cons
 #define SF_D(q, j) _mm256_sub_pd(_mm256_load_pd(SF_AT4(x, j)), _mm256_load_pd(SF_AT4(x, e[2 * (q)])))
         const __m256d d0 = SF_D(q0, j0), d1 = SF_D(q1, j1), d2 = SF_D(q2, j2), d3 = SF_D(q3, j3);
 #undef SF_D
-        __m256d dx, dy, dz;
-        transpose3(d0, d1, d2, d3, &dx, &dy, &dz);
-        const __m256d r2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
-                                         _mm256_mul_pd(dz, dz));
 #define SF_P(a) _mm256_set_pd(a[q3], a[q2], a[q1], a[q0])
-        const __m256d kk = SF_P(s->spk), l0 = SF_P(s->spl0), lc = SF_P(s->splc);
+        int brk;
+        const __m256d g = force_factor(d0, d1, d2, d3, SF_P(s->spk), SF_P(s->spl0), SF_P(s->splc), &brk);
 #undef SF_P
-        const __m256d r = _mm256_sqrt_pd(r2);
-        const __m256d g = _mm256_div_pd(_mm256_mul_pd(kk, _mm256_sub_pd(r, l0)), r);
-        const int brk = _mm256_movemask_pd(_mm256_cmp_pd(r, lc, _CMP_GT_OQ));
         if (predrift && __builtin_expect(brk != 0, 0)) {
             const uint32_t j4[4] = {j0, j1, j2, j3};
             for (int k = 0; k < 4; k++)
