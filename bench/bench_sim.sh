@@ -102,6 +102,10 @@ for N in 23000 1000000; do
     awk -v N=$N -v o=$(field "$T/sp" ours_cpu_ns_median) -v p=$(field "$T/sp" plain_cpu_ns_median) \
         -v e=$(field "$T/sp" bitwise_equal) 'BEGIN{printf "%-9s %9.3g %9.3g %8.2fx %s\n", N, o, p, p/o, e}'
 done
+# Two threads against one in one process, taking turns of 100 steps (bench/sim_threads):
+# the separate runs above are minutes apart, and the cores' speeds change within minutes.
+echo "two threads against one, interleaved in one process, N = 23000, undamped (40 turns of 100 steps):"
+$B/bench/sim_threads 23000 100 40 0.005 | sed 's/^/  /'
 # The model's defaults (dashpots zeta = 0.5) and pressure loading, ours only (LAMMPS has
 # neither in this form): what a study's runs cost.
 echo "ours with the model defaults, N = 23000, 1 thread (best core, best of 2):"

@@ -33,7 +33,10 @@
  * moment goes to the ledger as "broken". Damping forces use the half-step velocity.
  *
  * Borrowed arrays (positions, velocities, broken flags) have a fixed address for the
- * handle's lifetime and change only inside sf_sim_step(), sf_sim_run() and the setters.
+ * handle's lifetime and change only inside sf_sim_step(), sf_sim_run() and the setters;
+ * they are current whenever the caller can look: after those calls return and inside a
+ * progress callback (the positions are a copy of the integrator's own padded ones,
+ * brought up to date at those points).
  *
  * Divergence: every step checks that no position is NaN or farther than 1e6 times the
  * initial extent (max of the radius and the largest initial |coordinate|) from the
