@@ -118,6 +118,7 @@ START_TEST(breaks_exactly_at_threshold)
     ck_assert_uint_eq(n, 1);
     ck_assert_uint_eq(b[0].spring, 0);
     ck_assert_uint_eq(b[0].step, sf_sim_steps(s));
+    ck_assert(b[0].time == sf_sim_time(s)); /* stored as the step, time = step dt */
     ck_assert_msg(b[0].strain > 0.01 && prev <= 0.01, "broke at strain %g, previous step %g",
                   b[0].strain, prev);
     ck_assert(fabs(b[0].strain - extension(s)) < 1e-15);
