@@ -12,7 +12,9 @@
  * two blocks about 500) and still balance only to a block. So there is one block per
  * thread, and every SF__BALANCE_EVERY steps the boundaries move toward spring counts
  * proportional to the measured speed of each block's thread. Any partition gives the
- * same sums (sf_sim_step.c), so results do not depend on it.
+ * same sums (sf_sim_step.c), so results do not depend on it. With each partition comes
+ * the list of the other blocks' nodes each block reads, which its thread prefetches at
+ * the start of its force loop.
  */
 #include <stdlib.h>
 
@@ -30,20 +32,45 @@ static int block_of(const uint32_t *bnd, int nb, uint32_t i)
     return lo;
 }
 
+/* Grow *a to hold `need` entries (at least one); SF_ENOMEM leaves it as it was. */
+static int reserve(uint32_t **a, size_t *cap, size_t need)
+{
+    if (need <= *cap && *a) return SF_OK;
+    uint32_t *p = realloc(*a, sizeof *p * (need ? need : 1));
+    if (!p) return SF_ENOMEM;
+    *a = p;
+    *cap = need ? need : 1;
+    return SF_OK;
+}
+
+/* Block b's other-block nodes (their positions are written by another core, so each
+ * is a cache miss the block's loop would wait for): the far ends j of its outgoing
+ * cross springs and the near ends of its incoming ones, in spring order, a node that
+ * repeats the one before it left out. Written to out; returns the count. */
+static uint32_t remote_nodes(const sf_sim_t *s, const sf__block *B, uint32_t *out)
+{
+    uint32_t m = 0, last = UINT32_MAX;
+#define SF_ADD(i) do { if ((i) != last) { out[m++] = (i); last = (i); } } while (0)
+    for (uint32_t p = B->in_lo; p < B->in_hi; p++) SF_ADD(s->si[s->in_sp[p]]);
+    for (uint32_t q = s->row[B->lo]; q < s->row[B->hi]; q++)
+        if (s->sp[q].j >= B->hi) SF_ADD(s->sp[q].j);
+#undef SF_ADD
+    return m;
+}
+
 int sf__sim_partition(sf_sim_t *s, const uint32_t *bnd)
 {
     const int nb = s->nblocks;
     uint32_t *cnt = calloc((size_t)nb, sizeof *cnt);
     if (!cnt) return SF_ENOMEM;
-    size_t total = 0;
+    size_t total = 0, total_rem = 0;
     for (int b = 0; b < nb; b++)
         for (uint32_t q = s->row[bnd[b]]; q < s->row[bnd[b + 1]]; q++)
             if (s->sp[q].j >= bnd[b + 1]) { cnt[block_of(bnd, nb, s->sp[q].j)]++; total++; }
-    if (total > s->cap_in_sp || !s->in_sp) {
-        uint32_t *p = realloc(s->in_sp, sizeof *p * (total ? total : 1));
-        if (!p) { free(cnt); return SF_ENOMEM; } /* the old partition stays valid */
-        s->in_sp = p;
-        s->cap_in_sp = total ? total : 1;
+    /* at most one remote node per cross spring and end */
+    if (reserve(&s->in_sp, &s->cap_in_sp, total) || reserve(&s->rem, &s->cap_rem, 2 * total)) {
+        free(cnt);
+        return SF_ENOMEM; /* the old partition stays valid */
     }
     uint32_t off = 0;
     for (int b = 0; b < nb; b++) {
@@ -60,6 +87,12 @@ int sf__sim_partition(sf_sim_t *s, const uint32_t *bnd)
                 sf__block *B = s->blk + block_of(bnd, nb, s->sp[q].j);
                 s->in_sp[B->in_hi++] = q;
             }
+    for (int b = 0; b < nb; b++) {
+        sf__block *B = s->blk + b;
+        B->rem_lo = (uint32_t)total_rem;
+        total_rem += remote_nodes(s, B, s->rem + total_rem);
+        B->rem_hi = (uint32_t)total_rem;
+    }
     free(cnt);
     return SF_OK;
 }
@@ -94,14 +127,15 @@ void sf__sim_balance(sf_sim_t *s)
     const int nb = s->nblocks;
     if (nb < 2 || ++s->balance_steps < SF__BALANCE_EVERY) return;
     s->balance_steps = 0;
-    double *busy = s->busy, speed_sum = 0;
+    double speed_sum = 0;
     uint32_t *bnd = malloc(sizeof *bnd * ((size_t)nb + 1));
     double *speed = malloc(sizeof *speed * (size_t)nb);
     int ok = bnd && speed;
     for (int b = 0; ok && b < nb; b++) {
         const double springs = (double)(s->row[s->blk[b].hi] - s->row[s->blk[b].lo]);
-        ok = busy[b] > 0 && springs > 0;
-        speed[b] = ok ? springs / busy[b] : 0;
+        const double busy = s->blk[b].busy;
+        ok = busy > 0 && springs > 0;
+        speed[b] = ok ? springs / busy : 0;
         speed_sum += speed[b];
     }
     /* move each boundary halfway to the spring count the speeds ask for (measurements
@@ -123,7 +157,7 @@ void sf__sim_balance(sf_sim_t *s)
         for (int b = nb - 1; b > 0 && bnd[b] >= bnd[b + 1]; b--) bnd[b] = bnd[b + 1] - 1;
     }
     if (moved) (void)sf__sim_partition(s, bnd); /* out of memory: the old one stays */
-    for (int b = 0; b < nb; b++) busy[b] = 0;
+    for (int b = 0; b < nb; b++) s->blk[b].busy = 0;
     free(bnd);
     free(speed);
 }

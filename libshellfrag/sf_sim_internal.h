@@ -28,12 +28,16 @@ typedef struct sf__break {
     uint32_t spring, pad_;
 } sf__break;
 
+/* A thread block, 64 bytes on a line of its own: each thread writes its block's
+ * fields every step, and a line shared by two cores moves between them at each write
+ * (about a microsecond on the VM this was tuned on, where a barrier costs 1.6 us). */
 typedef struct sf__block {
-    uint32_t lo, hi, in_lo, in_hi;
+    _Alignas(64) uint32_t lo, hi, in_lo, in_hi;
+    uint32_t rem_lo, rem_hi; /* its other-block nodes in s->rem */
     uint32_t n_cand;
     uint32_t diverged; /* the last drift left a node non-finite or beyond x_limit */
     uint32_t pre_bad;  /* the same for the drifts done inside the force loop */
-    uint32_t pad_;
+    double busy;       /* seconds in the force phase since the last re-partition */
 } sf__block;
 
 struct sf_sim {
@@ -46,7 +50,6 @@ struct sf_sim {
      * its data stay in its core's caches), then any block not yet taken. */
     int nblocks;
     uint32_t balance_steps; /* steps since the last re-partition */
-    double *busy;           /* [nblocks] seconds in the force phase since then */
     atomic_uint *claim; /* [3][nthreads] blocks taken of each thread's share, per phase */
 
     uint32_t n, ne, nt, nh;
@@ -107,6 +110,10 @@ struct sf_sim {
     sf__block *blk;    /* [nblocks] */
     uint32_t *in_sp;   /* incoming cross springs of all blocks */
     size_t cap_in_sp;
+    /* the other blocks' nodes whose positions each block reads (the far ends of its
+     * outgoing and incoming cross springs), prefetched at the start of its force loop */
+    uint32_t *rem;
+    size_t cap_rem;
 
     /* state */
     double t, dt, dt_limit, omega_b, radius, z_wall, kwall, t_last_break;
@@ -177,7 +184,7 @@ int sf__sim_partition(sf_sim_t *s, const uint32_t *bnd);
 /* Equal spring counts per block. */
 int sf__sim_partition_equal(sf_sim_t *s);
 /* Called before each step: every SF__BALANCE_EVERY steps, move the boundaries toward
- * the speeds measured in s->busy. */
+ * the speeds measured in the blocks' busy times. */
 void sf__sim_balance(sf_sim_t *s);
 /* Derived per-spring data (sp_on) from the records, after they were set wholesale
  * (build, checkpoint load). */

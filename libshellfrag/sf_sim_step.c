@@ -444,6 +444,9 @@ static void serial_forces(sf_sim_t *s, int advanced)
 static void block_forces(sf_sim_t *s, int b, double hkick, int predrift)
 {
     sf__block *B = s->blk + b;
+    /* the other blocks' nodes it reads, all their cache misses at once: the first are
+     * needed right away (incoming springs), the others at the block's end */
+    for (uint32_t p = B->rem_lo; p < B->rem_hi; p++) __builtin_prefetch(SF_X(s, s->rem[p]), 0, 3);
     if (s->c && hkick != 0.0 && predrift) B->n_cand = block_springs(s, B, 1, hkick, 1);
     else if (s->c && hkick != 0.0) B->n_cand = block_springs(s, B, 1, hkick, 0);
     else if (s->c) B->n_cand = block_springs(s, B, 1, 0.0, 0);
@@ -468,6 +471,10 @@ static void reset_claims(sf_sim_t *s)
 static int take_block(sf_sim_t *s, int phase, int t, int *k)
 {
     const int T = s->nthreads, NB = s->nblocks;
+    /* a full team with one block per thread (the usual case): thread t does block t and
+     * touches no shared counter (a write to a line another core holds costs about a
+     * microsecond on the VM this was tuned on, where a barrier costs 1.6 us) */
+    if (NB == T && omp_get_num_threads() == T) return (*k)++ == 0 ? t : -1;
     for (; *k < T; (*k)++) {
         const int q = (t + *k) % T, lo = q * NB / T, hi = (q + 1) * NB / T;
         const unsigned i = atomic_fetch_add_explicit(&s->claim[phase * T + q], 1,
@@ -663,7 +670,7 @@ static int one_step(sf_sim_t *s, int predrift)
             while ((b = take_block(s, PHASE_FORCES, t, &k)) >= 0) {
                 const double t0 = T > 1 ? omp_get_wtime() : 0;
                 block_forces(s, b, hkick, pre);
-                if (T > 1) s->busy[b] += omp_get_wtime() - t0; /* for sf__sim_balance */
+                if (T > 1) s->blk[b].busy += omp_get_wtime() - t0; /* for sf__sim_balance */
             }
             if (!fused) {
 #pragma omp barrier

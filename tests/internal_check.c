@@ -1,9 +1,10 @@
 /*
  * Check suite for library internals that the public API cannot reach: the thread-block
- * partition (sf_sim_balance.c). Linked against the static library, whose hidden
+ * partition (sf_sim_balance.c) and the sharing out of blocks (sf_sim_step.c). Linked against the static library, whose hidden
  * symbols an executable can still link to. Run by `make check-c`.
  */
 #include <check.h>
+#include <omp.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -33,7 +34,16 @@ static sf_sim_t *sim_n(const sf_mesh_t *m, uint32_t threads, double zeta)
     return s;
 }
 
-/* The incoming springs of every block, recomputed by brute force. */
+/* Whether node i is in rem[lo, hi). */
+static int listed(const sf_sim_t *s, uint32_t lo, uint32_t hi, uint32_t i)
+{
+    for (uint32_t p = lo; p < hi; p++)
+        if (s->rem[p] == i) return 1;
+    return 0;
+}
+
+/* The incoming springs of every block and its other-block nodes (the prefetch list:
+ * exactly the nodes of other blocks it reads), recomputed by brute force. */
 static void assert_partition_consistent(const sf_sim_t *s)
 {
     ck_assert_uint_eq(s->blk[0].lo, 0);
@@ -50,6 +60,13 @@ static void assert_partition_consistent(const sf_sim_t *s)
                 ck_assert_uint_eq(s->in_sp[k++], q);
             }
         ck_assert_uint_eq(B->in_hi, k);
+        for (uint32_t p = B->rem_lo; p < B->rem_hi; p++)
+            ck_assert(s->rem[p] < B->lo || s->rem[p] >= B->hi);
+        for (uint32_t q = 0; q < s->ne; q++) {
+            const uint32_t i = s->si[q], j = s->sp[q].j;
+            if (i >= B->lo && i < B->hi && j >= B->hi) ck_assert(listed(s, B->rem_lo, B->rem_hi, j));
+            if (j >= B->lo && j < B->hi && i < B->lo) ck_assert(listed(s, B->rem_lo, B->rem_hi, i));
+        }
     }
 }
 
@@ -89,6 +106,35 @@ START_TEST(any_partition_same_bits)
 }
 END_TEST
 
+/* Called from inside a parallel region (nested ones inactive), a two-thread simulation
+ * gets a team of one thread, which then takes both blocks through the shared counters
+ * (take_block): the same bits as with one thread. */
+START_TEST(team_of_one_same_bits)
+{
+    sf_mesh_t *m = mesh_n(3000, 41);
+    sf_sim_t *a = sim_n(m, 1, 0.0), *b = sim_n(m, 2, 0.0);
+    ck_assert_int_eq(sf_sim_step(a, 300), SF_OK);
+    int rc = -1, team = 0;
+    omp_set_max_active_levels(1);
+#pragma omp parallel num_threads(2)
+#pragma omp single
+    {
+#pragma omp parallel num_threads(2)
+#pragma omp single
+        team = omp_get_num_threads();
+        rc = sf_sim_step(b, 300);
+    }
+    ck_assert_int_eq(team, 1);
+    ck_assert_int_eq(rc, SF_OK);
+    ck_assert_uint_gt(sf_sim_n_broken(a), 0);
+    ck_assert_uint_eq(sf_sim_n_broken(a), sf_sim_n_broken(b));
+    ck_assert(memcmp(sf_sim_positions(a, NULL), sf_sim_positions(b, NULL), 24 * a->n) == 0);
+    sf_sim_free(a);
+    sf_sim_free(b);
+    sf_mesh_free(m);
+}
+END_TEST
+
 /* A block whose thread took twice as long per spring gets fewer springs: halfway from
  * the equal split (1/2 of the springs) to the split the speeds ask for (1/3). */
 START_TEST(balance_follows_speeds)
@@ -99,17 +145,17 @@ START_TEST(balance_follows_speeds)
     ck_assert_double_eq_tol((double)s->row[s->blk[1].lo], 0.5 * ne, 0.01 * ne);
     for (int k = 0; k < SF__BALANCE_EVERY; k++) {
         const double w0 = (double)s->row[s->blk[0].hi], w1 = ne - w0;
-        s->busy[0] = 2e-9 * w0; /* 2 ns per spring */
-        s->busy[1] = 1e-9 * w1;
+        s->blk[0].busy = 2e-9 * w0; /* 2 ns per spring */
+        s->blk[1].busy = 1e-9 * w1;
         sf__sim_balance(s);
     }
     ck_assert_double_eq_tol((double)s->row[s->blk[1].lo], 5.0 / 12.0 * ne, 0.01 * ne);
-    ck_assert(s->busy[0] == 0 && s->busy[1] == 0);
+    ck_assert(s->blk[0].busy == 0 && s->blk[1].busy == 0);
     assert_partition_consistent(s);
     /* balanced (both blocks took the same time): no move */
     const uint32_t lo1 = s->blk[1].lo;
     for (int k = 0; k < SF__BALANCE_EVERY; k++) {
-        s->busy[0] = s->busy[1] = 1e-4;
+        s->blk[0].busy = s->blk[1].busy = 1e-4;
         sf__sim_balance(s);
     }
     ck_assert_uint_eq(s->blk[1].lo, lo1);
@@ -125,6 +171,7 @@ int main(void)
     tcase_set_timeout(c, 120);
     tcase_add_loop_test(c, any_partition_same_bits, 0, 4);
     tcase_add_test(c, balance_follows_speeds);
+    tcase_add_test(c, team_of_one_same_bits);
     suite_add_tcase(su, c);
     SRunner *r = srunner_create(su);
     srunner_run_all(r, CK_NORMAL);
