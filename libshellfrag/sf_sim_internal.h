@@ -22,6 +22,13 @@ typedef struct sf__spring {
 
 /* Thread block: nodes [lo, hi); incoming cross springs in[in_lo .. in_hi) (spring ids
  * whose lower node is below lo and upper node inside the block, sorted by id). */
+/* From this many nodes on the SIMD kernels prefetch the far ends x_j, f_j of the springs
+ * ahead. Below, the positions and forces (64 bytes a node) stay in the caches and the
+ * prefetches only cost instructions: measured on the reference VM with one thread
+ * (in-process A/B, undamped), without them 1-4% faster at N = 23,000 and 50,000, 2%
+ * slower at 100,000, 30% slower at 10^6. */
+#define SF__PREFETCH_NODES 65536u
+
 typedef struct sf__break {
     uint64_t step;
     double strain;
@@ -124,6 +131,7 @@ struct sf_sim {
     double e_input, w_press, e_broken;
     int forces_valid, fused_ok;
     int simd;          /* 1: the AVX2 spring kernel (chosen at build time by the CPU) */
+    int prefetch;      /* the AVX2 kernels prefetch the far ends (n >= SF__PREFETCH_NODES) */
     int predrifted;    /* the last step also did the next one's first half kick and
                           drift of every node (one_step) */
     int predrift_bad;  /* and a node diverged in that drift: the next step reports it */

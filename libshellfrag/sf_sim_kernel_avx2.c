@@ -79,8 +79,9 @@ AVX2 void add_pair(double *f, uint32_t a4, uint32_t j4, uint32_t hi4, __m256d gd
 
 /* Prefetch x_j and f_j of two of the four springs SF__AHEAD springs ahead (or of the
  * current ones near the end: e4 must stay inside the array). At N = 10^6 the far ends
- * j of the rows miss the caches (7.5 -> 4.6 ns per spring-step); at 23,000 it costs
- * nothing measurable. Two lanes of four: all four were slower at 23,000. */
+ * j of the rows miss the caches (7.5 -> 4.6 ns per spring-step); below
+ * SF__PREFETCH_NODES the kernels skip it (s->prefetch). Two lanes of four: all four were
+ * slower at 23,000. */
 #define SF__AHEAD 160
 AVX2 void prefetch_ends(const double *x, const double *f, const uint32_t *ends4, uint32_t q,
                         uint32_t qend)
@@ -227,7 +228,7 @@ AVX2 void group4(sf_sim_t *s, uint32_t q, uint32_t qend, uint32_t hi, uint32_t *
     double *f = s->f;
     const uint32_t *restrict ends4 = s->ends4, hi4 = 4 * hi;
     const uint32_t *e4 = ends4 + 2 * (size_t)q; /* 4 a, 4 j */
-    prefetch_ends(x, f, ends4, q, qend);
+    if (s->prefetch) prefetch_ends(x, f, ends4, q, qend);
     const uint32_t a0 = e4[0], a1 = e4[2], a2 = e4[4], a3 = e4[6];
     const uint32_t j0 = e4[1], j1 = e4[3], j2 = e4[5], j3 = e4[7];
 #define SF_D(a, j) _mm256_sub_pd(_mm256_load_pd(SF_AT4(x, j)), _mm256_load_pd(SF_AT4(x, a)))
@@ -409,7 +410,7 @@ AVX2 uint32_t rows_damped(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkic
     for (; q + 4 <= qend; q += 4) {
         const sf__spring *p = sp + q;
         const uint32_t *e4 = ends4 + 2 * (size_t)q;
-        prefetch_ends(x, s->f, ends4, q, qend);
+        if (s->prefetch) prefetch_ends(x, s->f, ends4, q, qend);
         const uint32_t a0 = e4[0], a1 = e4[2], a2 = e4[4], a3 = e4[6];
         const uint32_t j0 = e4[1], j1 = e4[3], j2 = e4[5], j3 = e4[7];
         const __m256d d0 = SF_DX(a0, j0), d1 = SF_DX(a1, j1);
