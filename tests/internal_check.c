@@ -107,6 +107,18 @@ START_TEST(any_partition_same_bits)
 }
 END_TEST
 
+/* Both runs broke springs, the same ones, and ended at the same positions; frees them. */
+static void assert_same_and_free(sf_sim_t *a, sf_sim_t *b, sf_mesh_t *m)
+{
+    ck_assert_uint_gt(sf_sim_n_broken(a), 0);
+    ck_assert_uint_eq(sf_sim_n_broken(a), sf_sim_n_broken(b));
+    ck_assert(memcmp(sf_sim_positions(a, NULL), sf_sim_positions(b, NULL), 24 * a->n) == 0);
+    ck_assert(memcmp(sf_sim_broken(a, NULL), sf_sim_broken(b, NULL), a->ne) == 0);
+    sf_sim_free(a);
+    sf_sim_free(b);
+    sf_mesh_free(m);
+}
+
 /* Called from inside a parallel region (nested ones inactive), a two-thread simulation
  * gets a team of one thread, which then takes both blocks through the shared counters
  * (take_block): the same bits as with one thread. */
@@ -127,12 +139,7 @@ START_TEST(team_of_one_same_bits)
     }
     ck_assert_int_eq(team, 1);
     ck_assert_int_eq(rc, SF_OK);
-    ck_assert_uint_gt(sf_sim_n_broken(a), 0);
-    ck_assert_uint_eq(sf_sim_n_broken(a), sf_sim_n_broken(b));
-    ck_assert(memcmp(sf_sim_positions(a, NULL), sf_sim_positions(b, NULL), 24 * a->n) == 0);
-    sf_sim_free(a);
-    sf_sim_free(b);
-    sf_mesh_free(m);
+    assert_same_and_free(a, b, m);
 }
 END_TEST
 
@@ -149,12 +156,7 @@ START_TEST(prefetch_same_bits)
     b->prefetch = 1;
     ck_assert_int_eq(sf_sim_step(a, 300), SF_OK);
     ck_assert_int_eq(sf_sim_step(b, 300), SF_OK);
-    ck_assert_uint_gt(sf_sim_n_broken(a), 0);
-    ck_assert_uint_eq(sf_sim_n_broken(a), sf_sim_n_broken(b));
-    ck_assert(memcmp(sf_sim_positions(a, NULL), sf_sim_positions(b, NULL), 24 * a->n) == 0);
-    sf_sim_free(a);
-    sf_sim_free(b);
-    sf_mesh_free(m);
+    assert_same_and_free(a, b, m);
 }
 END_TEST
 
