@@ -1,7 +1,7 @@
 /*
  * Check suite for library internals that the public API cannot reach: the thread-block
- * partition (sf_sim_balance.c), the sharing out of blocks (sf_sim_step.c) and the
- * kernels' prefetches (sf_sim_kernel_avx2.c). Linked against the static library, whose hidden
+ * partition (sf_sim_balance.c), the sharing out of blocks (sf_sim_step.c), the kernels
+ * against each other and their prefetches (sf_sim_kernel_avx2.c). Linked against the static library, whose hidden
  * symbols an executable can still link to. Run by `make check-c`.
  */
 #include <check.h>
@@ -160,6 +160,29 @@ START_TEST(prefetch_same_bits)
 }
 END_TEST
 
+/* The SIMD kernels give the bits of the scalar loops: simd lowered from what the build
+ * chose (1: AVX2) to 0 (scalar), fused kick with the drift ahead, undamped and damped,
+ * one and two threads. */
+START_TEST(kernels_same_bits)
+{
+    const double zeta = _i < 2 ? 0.0 : 0.5;
+    const uint32_t T = 1 + (uint32_t)(_i & 1);
+    sf_mesh_t *m = mesh_n(3000, 47);
+    sf_sim_t *a = sim_n(m, T, zeta), *b = sim_n(m, T, zeta);
+    if (!b->simd) { /* no AVX2 on this CPU: nothing to compare */
+        sf_sim_free(a);
+        sf_sim_free(b);
+        sf_mesh_free(m);
+        return;
+    }
+    a->simd = 0;
+    ck_assert_int_eq(sf_sim_step(a, 300), SF_OK);
+    ck_assert_int_eq(sf_sim_step(b, 300), SF_OK);
+    ck_assert(memcmp(sf_sim_velocities(a, NULL), sf_sim_velocities(b, NULL), 24 * a->n) == 0);
+    assert_same_and_free(a, b, m);
+}
+END_TEST
+
 /* A block whose thread took twice as long per spring gets fewer springs: halfway from
  * the equal split (1/2 of the springs) to the split the speeds ask for (1/3). */
 START_TEST(balance_follows_speeds)
@@ -198,6 +221,7 @@ int main(void)
     tcase_add_test(c, balance_follows_speeds);
     tcase_add_test(c, team_of_one_same_bits);
     tcase_add_loop_test(c, prefetch_same_bits, 0, 4);
+    tcase_add_loop_test(c, kernels_same_bits, 0, 4);
     suite_add_tcase(su, c);
     SRunner *r = srunner_create(su);
     srunner_run_all(r, CK_NORMAL);
