@@ -18,7 +18,8 @@
  *   force update; the four d are transposed to x, y, z vectors for r^2; k, l0, lcrit of
  *   the four are one vector load each (arrays of their own), and the ends come as
  *   4 i, 4 j (ends4), so that the loads need no address arithmetic.
- * - The far ends j of rows ahead are prefetched (at N = 10^6 they miss the caches).
+ * - The far ends j of rows ahead are prefetched from SF__PREFETCH_NODES nodes on (at
+ *   N = 10^6 they miss the caches; at 23,000 the prefetches only cost instructions).
  *
  * Bitwise the same as the scalar loop in sf_sim_step.c (block_springs), which keeps
  * results independent of the CPU: every lane does the scalar operations in the scalar
