@@ -349,7 +349,7 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
     s->z_wall = opt->wall ? s->z_wall - opt->wall_gap : -INFINITY;
     s->fused_ok = !s->nh && !(opt->p0 > 0);
     s->simd = sf__sim_have_avx2() && n < (1u << 30); /* 4 j fits 32 bits */
-    s->prefetch = n >= SF__PREFETCH_NODES;
+    s->prefetch = n >= SF__PREFETCH_ALL_NODES ? 2 : n >= SF__PREFETCH_NODES;
     if (s->simd) {
         ALLOC(s->ends4, 2 * (size_t)ne);
         for (uint32_t q = 0; q < ne; q++) {

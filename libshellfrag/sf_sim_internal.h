@@ -28,6 +28,9 @@ typedef struct sf__spring {
  * (in-process A/B, undamped), without them 1-4% faster at N = 23,000 and 50,000, 2%
  * slower at 100,000, 30% slower at 10^6. */
 #define SF__PREFETCH_NODES 65536u
+/* From this many on, of all four springs of a group, not two: 4-9% faster at 300,000 and
+ * 10^6 (one and two threads), 2% slower at 100,000 (prefetch_ends). */
+#define SF__PREFETCH_ALL_NODES 262144u
 
 typedef struct sf__break {
     uint64_t step;
@@ -131,7 +134,8 @@ struct sf_sim {
     double e_input, w_press, e_broken;
     int forces_valid, fused_ok;
     int simd;          /* 1: the AVX2 spring kernel (chosen at build time by the CPU) */
-    int prefetch;      /* the AVX2 kernels prefetch the far ends (n >= SF__PREFETCH_NODES) */
+    int prefetch;      /* the AVX2 kernels prefetch the far ends: 0 no, 1 two springs of
+                          four, 2 all four (SF__PREFETCH_NODES, SF__PREFETCH_ALL_NODES) */
     int predrifted;    /* the last step also did the next one's first half kick and
                           drift of every node (one_step) */
     int predrift_bad;  /* and a node diverged in that drift: the next step reports it */

@@ -18,8 +18,9 @@
  *   force update; the four d are transposed to x, y, z vectors for r^2; k, l0, lcrit of
  *   the four are one vector load each (arrays of their own), and the ends come as
  *   4 i, 4 j (ends4), so that the loads need no address arithmetic.
- * - The far ends j of rows ahead are prefetched from SF__PREFETCH_NODES nodes on (at
- *   N = 10^6 they miss the caches; at 23,000 the prefetches only cost instructions).
+ * - The far ends j of rows ahead are prefetched from SF__PREFETCH_NODES nodes on, all
+ *   four from SF__PREFETCH_ALL_NODES (at N = 10^6 they miss the caches; at 23,000 the
+ *   prefetches only cost instructions).
  *
  * Bitwise the same as the scalar loop in sf_sim_step.c (block_springs), which keeps
  * results independent of the CPU: every lane does the scalar operations in the scalar
@@ -78,20 +79,26 @@ AVX2 void add_pair(double *f, uint32_t a4, uint32_t j4, uint32_t hi4, __m256d gd
 /* v_n (lanes 0-2) of the [n][3] array y from 4 n: byte 6 (4 n) */
 #define SF_AT3(y, n4) ((const double *)((const char *)(y) + 6 * (size_t)(n4)))
 
-/* Prefetch x_j and f_j of two of the four springs SF__AHEAD springs ahead (or of the
- * current ones near the end: e4 must stay inside the array). At N = 10^6 the far ends
- * j of the rows miss the caches (7.5 -> 4.6 ns per spring-step); below
- * SF__PREFETCH_NODES the kernels skip it (s->prefetch). Two lanes of four: all four were
- * slower at 23,000. */
+/* Prefetch x_j and f_j of the four springs SF__AHEAD springs ahead (or of the current
+ * ones near the end: e4 must stay inside the array), of two of them (lanes 0 and 2)
+ * unless all. At N = 10^6 the far ends j of the rows miss the caches (7.5 -> 4.6 ns per
+ * spring-step with two lanes; all four another 8-9% faster, in-process A/B, 1 and 2
+ * threads; at 300,000 4-8%; at 100,000 2% slower). s->prefetch chooses (sf_sim_build.c:
+ * none below SF__PREFETCH_NODES, all four from SF__PREFETCH_ALL_NODES on). */
 #define SF__AHEAD 160
 AVX2 void prefetch_ends(const double *x, const double *f, const uint32_t *ends4, uint32_t q,
-                        uint32_t qend)
+                        uint32_t qend, int all)
 {
     const uint32_t *e4 = ends4 + 2 * (size_t)(q + SF__AHEAD + 4 <= qend ? q + SF__AHEAD : q);
-    _mm_prefetch((const char *)SF_AT4(x, e4[1]), _MM_HINT_T0);
-    _mm_prefetch((const char *)SF_AT4(x, e4[5]), _MM_HINT_T0);
-    _mm_prefetch((const char *)f + 8 * (size_t)e4[1], _MM_HINT_T0);
-    _mm_prefetch((const char *)f + 8 * (size_t)e4[5], _MM_HINT_T0);
+#define SF_PF(k) (_mm_prefetch((const char *)SF_AT4(x, e4[k]), _MM_HINT_T0), \
+                  _mm_prefetch((const char *)f + 8 * (size_t)e4[k], _MM_HINT_T0))
+    SF_PF(1);
+    SF_PF(5);
+    if (all) {
+        SF_PF(3);
+        SF_PF(7);
+    }
+#undef SF_PF
 }
 
 /* four [x y z 0] vectors -> the x, y and z of the four */
@@ -229,7 +236,7 @@ AVX2 void group4(sf_sim_t *s, uint32_t q, uint32_t qend, uint32_t hi, uint32_t *
     double *f = s->f;
     const uint32_t *restrict ends4 = s->ends4, hi4 = 4 * hi;
     const uint32_t *e4 = ends4 + 2 * (size_t)q; /* 4 a, 4 j */
-    if (s->prefetch) prefetch_ends(x, f, ends4, q, qend);
+    if (s->prefetch) prefetch_ends(x, f, ends4, q, qend, s->prefetch == 2);
     const uint32_t a0 = e4[0], a1 = e4[2], a2 = e4[4], a3 = e4[6];
     const uint32_t j0 = e4[1], j1 = e4[3], j2 = e4[5], j3 = e4[7];
 #define SF_D(a, j) _mm256_sub_pd(_mm256_load_pd(SF_AT4(x, j)), _mm256_load_pd(SF_AT4(x, a)))
@@ -411,7 +418,7 @@ AVX2 uint32_t rows_damped(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkic
     for (; q + 4 <= qend; q += 4) {
         const sf__spring *p = sp + q;
         const uint32_t *e4 = ends4 + 2 * (size_t)q;
-        if (s->prefetch) prefetch_ends(x, s->f, ends4, q, qend);
+        if (s->prefetch) prefetch_ends(x, s->f, ends4, q, qend, s->prefetch == 2);
         const uint32_t a0 = e4[0], a1 = e4[2], a2 = e4[4], a3 = e4[6];
         const uint32_t j0 = e4[1], j1 = e4[3], j2 = e4[5], j3 = e4[7];
         const __m256d d0 = SF_DX(a0, j0), d1 = SF_DX(a1, j1);

@@ -144,16 +144,16 @@ START_TEST(team_of_one_same_bits)
 END_TEST
 
 /* The far-end prefetches (on from SF__PREFETCH_NODES nodes) read the spring ends ahead
- * within the arrays (run under ASan in CI) and change no bit: forced on for a small
- * network, undamped and damped, one and two threads. */
+ * within the arrays (run under ASan in CI) and change no bit: forced on (two lanes, all
+ * four) for a small network, undamped and damped, one and two threads. */
 START_TEST(prefetch_same_bits)
 {
-    const double zeta = _i < 2 ? 0.0 : 0.5;
+    const double zeta = (_i & 2) ? 0.5 : 0.0;
     const uint32_t T = 1 + (uint32_t)(_i & 1);
     sf_mesh_t *m = mesh_n(3000, 43);
     sf_sim_t *a = sim_n(m, T, zeta), *b = sim_n(m, T, zeta);
     ck_assert(!a->prefetch);
-    b->prefetch = 1;
+    b->prefetch = 1 + (_i >> 2);
     ck_assert_int_eq(sf_sim_step(a, 300), SF_OK);
     ck_assert_int_eq(sf_sim_step(b, 300), SF_OK);
     assert_same_and_free(a, b, m);
@@ -220,7 +220,7 @@ int main(void)
     tcase_add_loop_test(c, any_partition_same_bits, 0, 4);
     tcase_add_test(c, balance_follows_speeds);
     tcase_add_test(c, team_of_one_same_bits);
-    tcase_add_loop_test(c, prefetch_same_bits, 0, 4);
+    tcase_add_loop_test(c, prefetch_same_bits, 0, 8);
     tcase_add_loop_test(c, kernels_same_bits, 0, 4);
     suite_add_tcase(su, c);
     SRunner *r = srunner_create(su);
