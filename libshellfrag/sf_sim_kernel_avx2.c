@@ -127,12 +127,28 @@ AVX2 __m256d force_factor(__m256d d0, __m256d d1, __m256d d2, __m256d d3, __m256
     return g;
 }
 
-/* k, l0, lcrit of springs q .. q+3 */
-AVX2 void spring_params(const sf_sim_t *s, uint32_t q, __m256d *k, __m256d *l0, __m256d *lc)
+/* The arrays the spring loops read, loaded from *s once per block: the force updates'
+ * "memory" clobber would otherwise make every group of four reload each pointer (one
+ * to four percent of the step at 23,000, eight at 10^6: in-process A/B). */
+typedef struct sf__kern {
+    const double *x, *spk, *spl0, *splc;
+    double *f;
+    const uint32_t *ends4;
+    int prefetch;
+} sf__kern;
+
+AVX2 sf__kern kern_of(const sf_sim_t *s)
 {
-    *k = _mm256_loadu_pd(s->spk + q);
-    *l0 = _mm256_loadu_pd(s->spl0 + q);
-    *lc = _mm256_loadu_pd(s->splc + q);
+    const sf__kern K = {s->x, s->spk, s->spl0, s->splc, s->f, s->ends4, s->prefetch};
+    return K;
+}
+
+/* k, l0, lcrit of springs q .. q+3 */
+AVX2 void spring_params(const sf__kern *K, uint32_t q, __m256d *k, __m256d *l0, __m256d *lc)
+{
+    *k = _mm256_loadu_pd(K->spk + q);
+    *l0 = _mm256_loadu_pd(K->spl0 + q);
+    *lc = _mm256_loadu_pd(K->splc + q);
 }
 
 /* The scalar half kick (and drift) of node i, as in the reference loop. */
@@ -229,21 +245,21 @@ AVX2 int kick_nodes(sf_sim_t *s, uint32_t lo, uint32_t hi, double hkick, int pre
 
 /* Springs q .. q+3 of the block [.., hi) (qend: its end): forces into f, break
  * candidates appended to cand[*nc] (and their ends flagged, with predrift). */
-AVX2 void group4(sf_sim_t *s, uint32_t q, uint32_t qend, uint32_t hi, uint32_t *cand,
-                 uint32_t *nc, int predrift, const int last)
+AVX2 void group4(sf_sim_t *s, const sf__kern *K, uint32_t q, uint32_t qend, uint32_t hi,
+                 uint32_t *cand, uint32_t *nc, int predrift, const int last)
 {
-    const double *restrict x = s->x;
-    double *f = s->f;
-    const uint32_t *restrict ends4 = s->ends4, hi4 = 4 * hi;
-    const uint32_t *e4 = ends4 + 2 * (size_t)q; /* 4 a, 4 j */
-    if (s->prefetch) prefetch_ends(x, f, ends4, q, qend, s->prefetch == 2);
+    const double *restrict x = K->x;
+    double *f = K->f;
+    const uint32_t hi4 = 4 * hi;
+    const uint32_t *e4 = K->ends4 + 2 * (size_t)q; /* 4 a, 4 j */
+    if (K->prefetch) prefetch_ends(x, f, K->ends4, q, qend, K->prefetch == 2);
     const uint32_t a0 = e4[0], a1 = e4[2], a2 = e4[4], a3 = e4[6];
     const uint32_t j0 = e4[1], j1 = e4[3], j2 = e4[5], j3 = e4[7];
 #define SF_D(a, j) _mm256_sub_pd(_mm256_load_pd(SF_AT4(x, j)), _mm256_load_pd(SF_AT4(x, a)))
     const __m256d d0 = SF_D(a0, j0), d1 = SF_D(a1, j1), d2 = SF_D(a2, j2), d3 = SF_D(a3, j3);
 #undef SF_D
     __m256d kk, l0, lc;
-    spring_params(s, q, &kk, &l0, &lc);
+    spring_params(K, q, &kk, &l0, &lc);
     int brk;
     const __m256d g = force_factor(d0, d1, d2, d3, kk, l0, lc, &brk);
     if (__builtin_expect(brk != 0, 0))
@@ -269,7 +285,8 @@ AVX2 uint32_t rows(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkick, int 
     const uint32_t lo = B->lo, hi = B->hi, qend = s->row[hi], hi4 = 4 * hi;
     uint32_t nc = 0, q = s->row[lo];
     int bad = 0;
-    for (; q + 4 <= qend; q += 4) group4(s, q, qend, hi, cand, &nc, predrift, last);
+    const sf__kern K = kern_of(s);
+    for (; q + 4 <= qend; q += 4) group4(s, &K, q, qend, hi, cand, &nc, predrift, last);
     for (; q < qend; q++) { /* the block's last springs, one at a time (same operations) */
         const sf__spring *p = sp + q;
         const uint32_t a = si[q], j = p->j;
@@ -341,11 +358,11 @@ __attribute__((target("avx2"))) uint32_t sf__sim_incoming_avx2(sf_sim_t *s, cons
  * order: dvd = (wx dx + wy dy) + wz dz, gd = (c dvd) / (r r), g = (k (r - l0)) / r + gd,
  * fd_i += gd d, fd_j -= gd d, f_i += g d, f_j -= g d. No fused kick (the damped kick
  * books the dashpots' work and runs in a pass of its own). */
-AVX2 void damped_pair(sf_sim_t *s, uint32_t a4, uint32_t j4, uint32_t hi4, __m256d g,
+AVX2 void damped_pair(double *f, double *fd, uint32_t a4, uint32_t j4, uint32_t hi4, __m256d g,
                       __m256d gd, __m256d d, const int last)
 {
-    add_pair(s->fd, a4, j4, hi4, _mm256_mul_pd(gd, d), last);
-    add_pair(s->f, a4, j4, hi4, _mm256_mul_pd(g, d), last);
+    add_pair(fd, a4, j4, hi4, _mm256_mul_pd(gd, d), last);
+    add_pair(f, a4, j4, hi4, _mm256_mul_pd(g, d), last);
 }
 
 /* The damped half kick of one node in registers: v1 = v0 + a f lane by lane, then
@@ -415,10 +432,12 @@ AVX2 uint32_t rows_damped(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkic
                                        _mm256_maskload_pd(SF_AT3(y, a), xyz))
 #define SF_DX(a, j) _mm256_sub_pd(_mm256_load_pd(SF_AT4(x, j)), _mm256_load_pd(SF_AT4(x, a)))
     const uint32_t *restrict ends4 = s->ends4;
+    const sf__kern K = kern_of(s);
+    double *f = K.f, *fd = s->fd;
     for (; q + 4 <= qend; q += 4) {
         const sf__spring *p = sp + q;
         const uint32_t *e4 = ends4 + 2 * (size_t)q;
-        if (s->prefetch) prefetch_ends(x, s->f, ends4, q, qend, s->prefetch == 2);
+        if (K.prefetch) prefetch_ends(x, f, ends4, q, qend, K.prefetch == 2);
         const uint32_t a0 = e4[0], a1 = e4[2], a2 = e4[4], a3 = e4[6];
         const uint32_t j0 = e4[1], j1 = e4[3], j2 = e4[5], j3 = e4[7];
         const __m256d d0 = SF_DX(a0, j0), d1 = SF_DX(a1, j1);
@@ -431,7 +450,7 @@ AVX2 uint32_t rows_damped(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkic
                                          _mm256_mul_pd(dz, dz));
         const __m256d dvd = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(wx, dx), _mm256_mul_pd(wy, dy)),
                                           _mm256_mul_pd(wz, dz));
-        spring_params(s, q, &kk, &l0, &lc);
+        spring_params(&K, q, &kk, &l0, &lc);
         const __m256d r = _mm256_sqrt_pd(r2);
         const __m256d gd = _mm256_div_pd(_mm256_mul_pd(_mm256_loadu_pd(c + q), dvd),
                                          _mm256_mul_pd(r, r));
@@ -444,10 +463,10 @@ AVX2 uint32_t rows_damped(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkic
                     if (predrift) sf__sim_defer_pair(s->defer, si[q + e], p[e].j, hi);
                 }
 #define SF_LANE(e) _mm256_permute4x64_pd(g, 0x55 * (e)), _mm256_permute4x64_pd(gd, 0x55 * (e))
-        damped_pair(s, a0, j0, hi4, SF_LANE(0), d0, last);
-        damped_pair(s, a1, j1, hi4, SF_LANE(1), d1, last);
-        damped_pair(s, a2, j2, hi4, SF_LANE(2), d2, last);
-        damped_pair(s, a3, j3, hi4, SF_LANE(3), d3, last);
+        damped_pair(f, fd, a0, j0, hi4, SF_LANE(0), d0, last);
+        damped_pair(f, fd, a1, j1, hi4, SF_LANE(1), d1, last);
+        damped_pair(f, fd, a2, j2, hi4, SF_LANE(2), d2, last);
+        damped_pair(f, fd, a3, j3, hi4, SF_LANE(3), d3, last);
 #undef SF_LANE
     }
     for (; q < qend; q++) { /* the block's last springs, one at a time (same operations) */
@@ -465,7 +484,7 @@ AVX2 uint32_t rows_damped(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkic
             cand[nc++] = q;
             if (predrift) sf__sim_defer_pair(s->defer, a, j, hi);
         }
-        damped_pair(s, 4 * a, 4 * j, hi4, _mm256_set1_pd(g), _mm256_set1_pd(gd), d, last);
+        damped_pair(f, fd, 4 * a, 4 * j, hi4, _mm256_set1_pd(g), _mm256_set1_pd(gd), d, last);
     }
 #undef SF_DIFF
 #undef SF_DX
