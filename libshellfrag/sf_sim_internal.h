@@ -20,8 +20,6 @@ typedef struct sf__spring {
     uint32_t ext; /* index in the caller's (mesh / network) order */
 } sf__spring;
 
-/* Thread block: nodes [lo, hi); incoming cross springs in[in_lo .. in_hi) (spring ids
- * whose lower node is below lo and upper node inside the block, sorted by id). */
 /* From this many nodes on the SIMD kernels prefetch the far ends x_j, f_j of the springs
  * ahead. Below, the positions and forces (64 bytes a node) stay in the caches and the
  * prefetches only cost instructions: measured on the reference VM with one thread
@@ -38,9 +36,11 @@ typedef struct sf__break {
     uint32_t spring, pad_;
 } sf__break;
 
-/* A thread block, 64 bytes on a line of its own: each thread writes its block's
- * fields every step, and a line shared by two cores moves between them at each write
- * (about a microsecond on the VM this was tuned on, where a barrier costs 1.6 us). */
+/* Thread block: nodes [lo, hi); incoming cross springs in_sp[in_lo .. in_hi) (spring
+ * ids whose lower node is below lo and upper node inside the block, sorted by id).
+ * 64 bytes on a line of its own: each thread writes its block's fields every step, and
+ * a line shared by two cores moves between them at each write (about a microsecond on
+ * the VM this was tuned on, where a barrier costs 1.6 us). */
 typedef struct sf__block {
     _Alignas(64) uint32_t lo, hi, in_lo, in_hi;
     uint32_t rem_lo, rem_hi; /* its other-block nodes in s->rem */

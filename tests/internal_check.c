@@ -71,6 +71,18 @@ static void assert_partition_consistent(const sf_sim_t *s)
     }
 }
 
+/* Both runs broke springs, the same ones, and ended at the same positions; frees them. */
+static void assert_same_and_free(sf_sim_t *a, sf_sim_t *b, sf_mesh_t *m)
+{
+    ck_assert_uint_gt(sf_sim_n_broken(a), 0);
+    ck_assert_uint_eq(sf_sim_n_broken(a), sf_sim_n_broken(b));
+    ck_assert(memcmp(sf_sim_positions(a, NULL), sf_sim_positions(b, NULL), 24 * a->n) == 0);
+    ck_assert(memcmp(sf_sim_broken(a, NULL), sf_sim_broken(b, NULL), a->ne) == 0);
+    sf_sim_free(a);
+    sf_sim_free(b);
+    sf_mesh_free(m);
+}
+
 /* Re-partitioning between any two calls changes no bit: 2 and 3 threads (fused kick
  * with the drift ahead; damped, without) against one thread. */
 START_TEST(any_partition_same_bits)
@@ -96,28 +108,10 @@ START_TEST(any_partition_same_bits)
         ck_assert_int_eq(sf__sim_partition(b, bnd), SF_OK);
         assert_partition_consistent(b);
     }
-    ck_assert_uint_gt(sf_sim_n_broken(a), 0);
-    ck_assert_uint_eq(sf_sim_n_broken(a), sf_sim_n_broken(b));
-    ck_assert(memcmp(sf_sim_positions(a, NULL), sf_sim_positions(b, NULL), 24 * a->n) == 0);
     ck_assert(memcmp(sf_sim_velocities(a, NULL), sf_sim_velocities(b, NULL), 24 * a->n) == 0);
-    ck_assert(memcmp(sf_sim_broken(a, NULL), sf_sim_broken(b, NULL), a->ne) == 0);
-    sf_sim_free(a);
-    sf_sim_free(b);
-    sf_mesh_free(m);
+    assert_same_and_free(a, b, m);
 }
 END_TEST
-
-/* Both runs broke springs, the same ones, and ended at the same positions; frees them. */
-static void assert_same_and_free(sf_sim_t *a, sf_sim_t *b, sf_mesh_t *m)
-{
-    ck_assert_uint_gt(sf_sim_n_broken(a), 0);
-    ck_assert_uint_eq(sf_sim_n_broken(a), sf_sim_n_broken(b));
-    ck_assert(memcmp(sf_sim_positions(a, NULL), sf_sim_positions(b, NULL), 24 * a->n) == 0);
-    ck_assert(memcmp(sf_sim_broken(a, NULL), sf_sim_broken(b, NULL), a->ne) == 0);
-    sf_sim_free(a);
-    sf_sim_free(b);
-    sf_mesh_free(m);
-}
 
 /* Called from inside a parallel region (nested ones inactive), a two-thread simulation
  * gets a team of one thread, which then takes both blocks through the shared counters
