@@ -127,11 +127,11 @@ size_t sf_sim_memory_bytes(const sf_sim_t *s)
     if (!s) return 0;
     size_t n = s->n, e = s->ne, t = s->nt, h = s->nh;
     /* per node: x [4], xpub, v, x0 [3], f [4], m, inv_m; defer */
-    size_t b = sizeof *s + n * 8 * (4 + 3 * 3 + 4 + 2) + n + (n + 1) * 4 + e * (sizeof(sf__spring) + 24 /* k l0 lcrit */ + 8 + 8 + 4 + 4 + 4 + 1);
+    size_t b = sizeof *s + n * 8 * (4 + 3 * 3 + 4 + 2) + n + (n + 1) * 4 + e * (sizeof(sf__spring) + 8 + 8 + 4 + 4 + 4 + 1) +
+               ((size_t)e + 3) / 4 * sizeof(sf__sgroup) /* ends, k, l0, lcrit */;
     if (s->xn != s->x) b += n * 32;
     if (s->xprev) b += n * 32 + e; /* and sp_on */
     if (s->c) b += e * 8;
-    if (s->ends4) b += e * 8;
     if (s->fd) b += n * (32 + 8); /* and dloss */
     if (s->hinge_of) b += e * 12;
     b += t * (12 + 12 + 1) + h * (16 + 4 + 8 + 8 + 1);

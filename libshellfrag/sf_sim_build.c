@@ -15,8 +15,8 @@ static int cmp_pair(const void *a, const void *b)
 void sf_sim_free(sf_sim_t *s)
 {
     if (!s) return;
-    void *p[] = {s->node_arena, s->xpub, s->defer, s->fd, s->m, s->x0, s->dloss, s->xprev, s->row, s->sp, s->spk, s->spl0, s->splc,
-                 s->k0, s->eps_th, s->c, s->si, s->ends4, s->int_of, s->cand, s->broken, s->hinge_of, s->sp_tri,
+    void *p[] = {s->node_arena, s->xpub, s->defer, s->fd, s->m, s->x0, s->dloss, s->xprev, s->row, s->sp, s->sg,
+                 s->k0, s->eps_th, s->c, s->si, s->int_of, s->cand, s->broken, s->hinge_of, s->sp_tri,
                  s->tri, s->tri_sp, s->tri_on, s->sp_on, s->hv, s->hs, s->hk, s->hth0, s->h_on, s->hcand, s->blk,
                  s->in_sp, s->rem, s->claim, s->log, s->fresh_sp, s->fresh_h, s->out_dir, s->pvd_times, s->pvd_steps};
     for (size_t i = 0; i < sizeof p / sizeof p[0]; i++) free(p[i]);
@@ -86,7 +86,7 @@ static int build_hinges(sf_sim_t *s)
         double g[4][3];
         s->hth0[h] = sf__hinge_angle(SF_X(s, a), SF_X(s, b), SF_X(s, c), SF_X(s, d), g[0],
                                      g[1], g[2], g[3]);
-        double l = s->spl0[q], area = 0;
+        double l = SF_SL0(s, q), area = 0;
         for (int w = 0; w < 2; w++) {
             const uint32_t *T = w ? B : A;
             const double *p = SF_X(s, T[0]), *p1 = SF_X(s, T[1]), *p2 = SF_X(s, T[2]);
@@ -113,7 +113,7 @@ static void time_step_limit(sf_sim_t *s)
 {
     double w2 = 0;
     for (uint32_t q = 0; q < s->ne; q++) {
-        double a = s->spk[q] * (s->inv_m[s->si[q]] + s->inv_m[s->sp[q].j]);
+        double a = SF_SK(s, q) * (s->inv_m[s->si[q]] + s->inv_m[s->sp[q].j]);
         if (a > w2) w2 = a;
     }
     double w2h = 0;
@@ -138,7 +138,7 @@ static void time_step_limit(sf_sim_t *s)
 void sf__sim_springs_changed(sf_sim_t *s)
 {
     if (s->sp_on)
-        for (uint32_t q = 0; q < s->ne; q++) s->sp_on[q] = s->spk[q] > 0;
+        for (uint32_t q = 0; q < s->ne; q++) s->sp_on[q] = SF_SK(s, q) > 0;
 }
 
 static int thread_count(const sf_sim_t *s)
@@ -210,7 +210,10 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
     if (node_arena(s)) goto nomem;
     ALLOC(s->xpub, 3 * (size_t)n); ALLOC(s->x0, 3 * (size_t)n); ALLOC(s->m, n);
     ALLOC(s->row, (size_t)n + 1); ALLOC(s->sp, ne);
-    ALLOC(s->spk, ne); ALLOC(s->spl0, ne); ALLOC(s->splc, ne); ALLOC(s->k0, ne); ALLOC(s->eps_th, ne);
+    s->sg = aligned_alloc(64, sizeof *s->sg * (((size_t)ne + 3) / 4 + 1));
+    if (!s->sg) goto nomem;
+    memset(s->sg, 0, sizeof *s->sg * (((size_t)ne + 3) / 4 + 1));
+    ALLOC(s->k0, ne); ALLOC(s->eps_th, ne);
     ALLOC(s->si, ne); ALLOC(s->int_of, ne); ALLOC(s->cand, ne); ALLOC(s->broken, ne);
     ALLOC(key, ne);
     memcpy(s->xpub, net->x, sizeof *s->x * 3 * n);
@@ -241,13 +244,15 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
             s->si[q] = (uint32_t)(tmp[2 * q] >> 32);
             s->sp[q].j = (uint32_t)tmp[2 * q];
             s->sp[q].ext = e;
+            s->sg[q / 4].e4[2 * (q % 4)] = 4 * s->si[q];
+            s->sg[q / 4].e4[2 * (q % 4) + 1] = 4 * s->sp[q].j;
             s->int_of[e] = q;
             const double *xi = net->x + 3 * s->si[q], *xj = net->x + 3 * s->sp[q].j;
             double dx = xj[0] - xi[0], dy = xj[1] - xi[1], dz = xj[2] - xi[2];
-            s->spl0[q] = net->l0 ? net->l0[e] : sqrt(dx * dx + dy * dy + dz * dz);
-            s->spk[q] = s->k0[q] = net->k[e];
+            SF_SL0(s, q) = net->l0 ? net->l0[e] : sqrt(dx * dx + dy * dy + dz * dz);
+            SF_SK(s, q) = s->k0[q] = net->k[e];
             s->eps_th[q] = net->eps ? net->eps[e] : threshold(opt, e);
-            s->splc[q] = s->spl0[q] * (1.0 + s->eps_th[q]);
+            SF_SLC(s, q) = SF_SL0(s, q) * (1.0 + s->eps_th[q]);
         }
         free(tmp);
     }
@@ -256,16 +261,16 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
     for (uint32_t q = 0; q < ne; q++) s->row[s->si[q] + 1]++;
     for (uint32_t i = 0; i < n; i++) s->row[i + 1] += s->row[i];
     for (uint32_t q = 0; q < ne; q++)
-        if (!(s->spl0[q] > 0)) {
+        if (!(SF_SL0(s, q) > 0)) {
             rc = sf__fail(NULL, SF_EINVAL, "spring %u: rest length %g, need > 0", s->sp[q].ext,
-                     s->spl0[q]);
+                     SF_SL0(s, q));
             goto fail;
         }
     if (opt->zeta > 0) {
         ALLOC(s->c, ne);
         for (uint32_t q = 0; q < ne; q++) {
             double mi = s->m[s->si[q]], mj = s->m[s->sp[q].j];
-            s->c[q] = opt->zeta * 2.0 * sqrt(s->spk[q] * mi * mj / (mi + mj));
+            s->c[q] = opt->zeta * 2.0 * sqrt(SF_SK(s, q) * mi * mj / (mi + mj));
         }
     }
     if (opt->zeta > 0 || opt->gamma > 0) { /* [n][4], as f; the loss of each node */
@@ -350,13 +355,6 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
     s->fused_ok = !s->nh && !(opt->p0 > 0);
     s->simd = sf__sim_have_avx2() && n < (1u << 30); /* 4 j fits 32 bits */
     s->prefetch = n >= SF__PREFETCH_ALL_NODES ? 2 : n >= SF__PREFETCH_NODES;
-    if (s->simd) {
-        ALLOC(s->ends4, 2 * (size_t)ne);
-        for (uint32_t q = 0; q < ne; q++) {
-            s->ends4[2 * q] = 4 * s->si[q];
-            s->ends4[2 * q + 1] = 4 * s->sp[q].j;
-        }
-    }
     s->t_last_break = 0;
     sf__sim_springs_changed(s);
     sf__sim_compute_forces(s, 0);

@@ -11,14 +11,32 @@
 /*
  * Springs are stored in "row" order: sorted by (i, j) with i < j, so the springs of
  * node i are the contiguous range row[i] .. row[i+1]-1 and the spring's index in that
- * order is its internal id. Their parameters are arrays of their own (spk, spl0, splc:
- * the SIMD kernels load four springs' values with one vector load each).
+ * order is its internal id. The data the force loop reads, ends and parameters, come in
+ * groups of four consecutive springs (sf__sgroup, "array of structures of arrays"): the
+ * SIMD kernels load the four values of a parameter with one aligned vector load, and
+ * the whole loop reads one stream through one pointer (three registers fewer than
+ * separate arrays, which the loop was short of: in-process A/B 10% faster at N =
+ * 23,000, one thread). SF_SK, SF_SL0 and SF_SLC name one spring's values.
  * A broken spring has k = 0 and lcrit = +inf: no branch in the force loop.
  */
 typedef struct sf__spring {
     uint32_t j;   /* the other node (> i) */
     uint32_t ext; /* index in the caller's (mesh / network) order */
 } sf__spring;
+
+/* Springs 4 g .. 4 g + 3 (the last group padded with zeros), 128 bytes, 64-aligned. */
+typedef struct sf__sgroup {
+    uint32_t e4[8]; /* 4 i, 4 j of each spring: x_i and f_i are at byte 8 * (4 i), an
+                       address the loads compute themselves (AVX2 kernels only: wraps
+                       from 2^30 nodes on, where they are not used) */
+    double k[4];    /* stiffness, 0 once broken */
+    double l0[4];   /* rest length */
+    double lc[4];   /* l0 (1 + eps_threshold): breaks when l > lcrit; +inf once broken */
+} sf__sgroup;
+
+#define SF_SK(s, q) ((s)->sg[(q) >> 2].k[(q) & 3])
+#define SF_SL0(s, q) ((s)->sg[(q) >> 2].l0[(q) & 3])
+#define SF_SLC(s, q) ((s)->sg[(q) >> 2].lc[(q) & 3])
 
 /* From this many nodes on the SIMD kernels prefetch the far ends x_j, f_j of the springs
  * ahead. Below, the positions and forces (64 bytes a node) stay in the caches and the
@@ -83,16 +101,11 @@ struct sf_sim {
     /* springs (internal row order) */
     uint32_t *row;   /* [n+1] */
     sf__spring *sp;  /* [ne] */
-    double *spk;     /* [ne] stiffness, 0 once broken */
-    double *spl0;    /* [ne] rest length */
-    double *splc;    /* [ne] l0 (1 + eps_threshold): breaks when l > lcrit; +inf once broken */
+    sf__sgroup *sg;  /* [(ne + 3) / 4] ends, k, l0, lcrit (SF_SK, SF_SL0, SF_SLC) */
     double *k0;      /* [ne] original stiffness */
     double *eps_th;  /* [ne] breaking strain */
     double *c;       /* [ne] dashpot coefficient zeta 2 sqrt(k mu), NULL if zeta == 0 */
     uint32_t *si;    /* [ne] lower node i of each spring */
-    uint32_t *ends4; /* [ne][2] 4 i, 4 j of each spring (AVX2 kernels only, else NULL): x_i
-                        and f_i are then at byte 8 * (4 i), an address the loads compute
-                        themselves */
     uint32_t *int_of; /* [ne] external -> internal */
     uint32_t *cand;  /* [ne] break candidates, partitioned by block */
     uint8_t *broken; /* [ne] external order */

@@ -87,7 +87,7 @@ int sf_sim_save(const sf_sim_t *s, const char *path)
         put_u32(&b, s->si[q]);
         put_u32(&b, s->sp[q].j);
     }
-    for (uint32_t e = 0; e < s->ne; e++) put_f64(&b, s->spl0[s->int_of[e]]);
+    for (uint32_t e = 0; e < s->ne; e++) put_f64(&b, SF_SL0(s, s->int_of[e]));
     for (uint32_t e = 0; e < s->ne; e++) put_f64(&b, s->k0[s->int_of[e]]);
     for (uint32_t e = 0; e < s->ne; e++) put_f64(&b, s->eps_th[s->int_of[e]]);
     if (s->nt) put(&b, s->tri, sizeof(uint32_t) * 3 * s->nt);
@@ -200,8 +200,8 @@ int sf_sim_load_buffer(sf_sim_t **out, const void *data, size_t size)
         if (s->broken[e] > 1) BAD("checkpoint: broken flag %u of spring %u", s->broken[e], e);
         uint32_t q = s->int_of[e];
         if (!s->broken[e]) { /* undo any break the rebuild did at t = 0 */
-            s->spk[q] = s->k0[q];
-            s->splc[q] = s->spl0[q] * (1.0 + s->eps_th[q]);
+            SF_SK(s, q) = s->k0[q];
+            SF_SLC(s, q) = SF_SL0(s, q) * (1.0 + s->eps_th[q]);
             if (s->c) {
                 double mi = s->m[s->si[q]], mj = s->m[s->sp[q].j];
                 s->c[q] = s->opt.zeta * 2.0 * sqrt(s->k0[q] * mi * mj / (mi + mj));
@@ -209,8 +209,8 @@ int sf_sim_load_buffer(sf_sim_t **out, const void *data, size_t size)
             continue;
         }
         cnt++;
-        s->spk[q] = 0;
-        s->splc[q] = INFINITY;
+        SF_SK(s, q) = 0;
+        SF_SLC(s, q) = INFINITY;
         if (s->c) s->c[q] = 0;
     }
     if (cnt != nb) BAD("checkpoint: %llu broken flags, header says %llu", (unsigned long long)cnt, (unsigned long long)nb);

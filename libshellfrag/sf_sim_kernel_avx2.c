@@ -16,11 +16,15 @@
  *   the springs (one branch per node, almost always taken the same way).
  * - Each spring's vector d = x_j - x_i stays one vector (lanes x, y, z, 0) for the
  *   force update; the four d are transposed to x, y, z vectors for r^2; k, l0, lcrit of
- *   the four are one vector load each (arrays of their own), and the ends come as
- *   4 i, 4 j (ends4), so that the loads need no address arithmetic.
+ *   the four are one vector load each, and the ends come as 4 i, 4 j (sf__sgroup e4),
+ *   so that the loads need no address arithmetic.
  * - The far ends j of rows ahead are prefetched from SF__PREFETCH_NODES nodes on, all
  *   four from SF__PREFETCH_ALL_NODES (at N = 10^6 they miss the caches; at 23,000 the
  *   prefetches only cost instructions).
+ * - Ends and parameters of four springs are one 128-byte record (sf__sgroup): one
+ *   stream through one pointer (sf__kern). A block's rows start at any spring: the
+ *   springs before its first whole group and after its last go one at a time
+ *   (single, single_damped: the operations of one lane).
  *
  * Bitwise the same as the scalar loop in sf_sim_step.c (block_springs), which keeps
  * results independent of the CPU: every lane does the scalar operations in the scalar
@@ -55,7 +59,7 @@ int sf__sim_have_avx2(void)
 AVX2 void add_pair(double *f, uint32_t a4, uint32_t j4, uint32_t hi4, __m256d gd,
                    const int last)
 {
-    /* the arguments are 4 a, 4 j, 4 hi (ends4): f_a at byte 8 (4 a); unaligned forms:
+    /* the arguments are 4 a, 4 j, 4 hi (sf__sgroup e4): f_a at byte 8 (4 a); unaligned forms:
      * fd comes from calloc (as fast as the aligned ones on f). last = 2: f_j only (an
      * incoming spring, sf__sim_incoming_avx2) */
     __m256d t;
@@ -86,10 +90,10 @@ AVX2 void add_pair(double *f, uint32_t a4, uint32_t j4, uint32_t hi4, __m256d gd
  * threads; at 300,000 4-8%; at 100,000 2% slower). s->prefetch chooses (sf_sim_build.c:
  * none below SF__PREFETCH_NODES, all four from SF__PREFETCH_ALL_NODES on). */
 #define SF__AHEAD 160
-AVX2 void prefetch_ends(const double *x, const double *f, const uint32_t *ends4, uint32_t q,
+AVX2 void prefetch_ends(const double *x, const double *f, const sf__sgroup *sg, uint32_t q,
                         uint32_t qend, int all)
 {
-    const uint32_t *e4 = ends4 + 2 * (size_t)(q + SF__AHEAD + 4 <= qend ? q + SF__AHEAD : q);
+    const uint32_t *e4 = sg[(q + SF__AHEAD + 4 <= qend ? q + SF__AHEAD : q) >> 2].e4;
 #define SF_PF(k) (_mm_prefetch((const char *)SF_AT4(x, e4[k]), _MM_HINT_T0), \
                   _mm_prefetch((const char *)f + 8 * (size_t)e4[k], _MM_HINT_T0))
     SF_PF(1);
@@ -131,24 +135,24 @@ AVX2 __m256d force_factor(__m256d d0, __m256d d1, __m256d d2, __m256d d3, __m256
  * "memory" clobber would otherwise make every group of four reload each pointer (one
  * to four percent of the step at 23,000, eight at 10^6: in-process A/B). */
 typedef struct sf__kern {
-    const double *x, *spk, *spl0, *splc;
+    const double *x;
     double *f;
-    const uint32_t *ends4;
+    const sf__sgroup *sg;
     int prefetch;
 } sf__kern;
 
 AVX2 sf__kern kern_of(const sf_sim_t *s)
 {
-    const sf__kern K = {s->x, s->spk, s->spl0, s->splc, s->f, s->ends4, s->prefetch};
+    const sf__kern K = {s->x, s->f, s->sg, s->prefetch};
     return K;
 }
 
-/* k, l0, lcrit of springs q .. q+3 */
-AVX2 void spring_params(const sf__kern *K, uint32_t q, __m256d *k, __m256d *l0, __m256d *lc)
+/* k, l0, lcrit of a group of four springs */
+AVX2 void spring_params(const sf__sgroup *g, __m256d *k, __m256d *l0, __m256d *lc)
 {
-    *k = _mm256_loadu_pd(K->spk + q);
-    *l0 = _mm256_loadu_pd(K->spl0 + q);
-    *lc = _mm256_loadu_pd(K->splc + q);
+    *k = _mm256_load_pd(g->k);
+    *l0 = _mm256_load_pd(g->l0);
+    *lc = _mm256_load_pd(g->lc);
 }
 
 /* The scalar half kick (and drift) of node i, as in the reference loop. */
@@ -243,23 +247,25 @@ AVX2 int kick_nodes(sf_sim_t *s, uint32_t lo, uint32_t hi, double hkick, int pre
     return bad;
 }
 
-/* Springs q .. q+3 of the block [.., hi) (qend: its end): forces into f, break
- * candidates appended to cand[*nc] (and their ends flagged, with predrift). */
-AVX2 void group4(sf_sim_t *s, const sf__kern *K, uint32_t q, uint32_t qend, uint32_t hi,
-                 uint32_t *cand, uint32_t *nc, int predrift, const int last)
+/* Springs q .. q+3 (group G: q a multiple of 4) of the block [.., hi) (qend: its end):
+ * forces into f, break candidates appended to cand[*nc] (and their ends flagged, with
+ * predrift). pf: K->prefetch, a constant (the loops are compiled for each level). */
+AVX2 void group4(sf_sim_t *s, const sf__kern *K, const sf__sgroup *G, uint32_t q, uint32_t qend,
+                 uint32_t hi, uint32_t *cand, uint32_t *nc, int predrift, const int last,
+                 const int pf)
 {
     const double *restrict x = K->x;
     double *f = K->f;
     const uint32_t hi4 = 4 * hi;
-    const uint32_t *e4 = K->ends4 + 2 * (size_t)q; /* 4 a, 4 j */
-    if (K->prefetch) prefetch_ends(x, f, K->ends4, q, qend, K->prefetch == 2);
+    const uint32_t *e4 = G->e4; /* 4 a, 4 j */
+    if (pf) prefetch_ends(x, f, K->sg, q, qend, pf == 2);
     const uint32_t a0 = e4[0], a1 = e4[2], a2 = e4[4], a3 = e4[6];
     const uint32_t j0 = e4[1], j1 = e4[3], j2 = e4[5], j3 = e4[7];
 #define SF_D(a, j) _mm256_sub_pd(_mm256_load_pd(SF_AT4(x, j)), _mm256_load_pd(SF_AT4(x, a)))
     const __m256d d0 = SF_D(a0, j0), d1 = SF_D(a1, j1), d2 = SF_D(a2, j2), d3 = SF_D(a3, j3);
 #undef SF_D
     __m256d kk, l0, lc;
-    spring_params(K, q, &kk, &l0, &lc);
+    spring_params(G, &kk, &l0, &lc);
     int brk;
     const __m256d g = force_factor(d0, d1, d2, d3, kk, l0, lc, &brk);
     if (__builtin_expect(brk != 0, 0))
@@ -274,34 +280,43 @@ AVX2 void group4(sf_sim_t *s, const sf__kern *K, uint32_t q, uint32_t qend, uint
     add_pair(f, a3, j3, hi4, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0xff), d3), last);
 }
 
+/* Spring q alone (before the block's first group or after its last), with the
+ * operations of a lane of group4. */
+AVX2 void single(sf_sim_t *s, uint32_t q, uint32_t hi, uint32_t *cand, uint32_t *nc,
+                 int predrift, const int last)
+{
+    const uint32_t a = s->si[q], j = s->sp[q].j;
+    const __m256d d = _mm256_sub_pd(_mm256_load_pd(SF_X(s, j)), _mm256_load_pd(SF_X(s, a)));
+    const __m128d lo2 = _mm256_castpd256_pd128(d), hi2 = _mm256_extractf128_pd(d, 1);
+    const double ddx = _mm_cvtsd_f64(lo2), ddy = _mm_cvtsd_f64(_mm_unpackhi_pd(lo2, lo2));
+    const double ddz = _mm_cvtsd_f64(hi2);
+    const double r = _mm_cvtsd_f64(_mm_sqrt_pd(_mm_set_sd(ddx * ddx + ddy * ddy + ddz * ddz)));
+    const double g = SF_SK(s, q) * (r - SF_SL0(s, q)) / r;
+    if (__builtin_expect(r > SF_SLC(s, q), 0)) {
+        cand[(*nc)++] = q;
+        if (predrift) sf__sim_defer_pair(s->defer, a, j, hi);
+    }
+    add_pair(s->f, 4 * a, 4 * j, 4 * hi, _mm256_mul_pd(_mm256_set1_pd(g), d), last);
+}
+
 AVX2 uint32_t rows(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkick, int predrift,
                    const int last)
 {
-    uint8_t *restrict defer = s->defer;
-    const double *restrict x = s->x;
-    double *f = s->f;
-    const sf__spring *restrict sp = s->sp;
-    const uint32_t *restrict si = s->si;
-    const uint32_t lo = B->lo, hi = B->hi, qend = s->row[hi], hi4 = 4 * hi;
+    const uint32_t lo = B->lo, hi = B->hi, qend = s->row[hi];
     uint32_t nc = 0, q = s->row[lo];
     int bad = 0;
     const sf__kern K = kern_of(s);
-    for (; q + 4 <= qend; q += 4) group4(s, &K, q, qend, hi, cand, &nc, predrift, last);
-    for (; q < qend; q++) { /* the block's last springs, one at a time (same operations) */
-        const sf__spring *p = sp + q;
-        const uint32_t a = si[q], j = p->j;
-        const __m256d d = _mm256_sub_pd(_mm256_load_pd(SF_X4(x, j)), _mm256_load_pd(SF_X4(x, a)));
-        const __m128d lo2 = _mm256_castpd256_pd128(d), hi2 = _mm256_extractf128_pd(d, 1);
-        const double ddx = _mm_cvtsd_f64(lo2), ddy = _mm_cvtsd_f64(_mm_unpackhi_pd(lo2, lo2));
-        const double ddz = _mm_cvtsd_f64(hi2);
-        const double r = _mm_cvtsd_f64(_mm_sqrt_pd(_mm_set_sd(ddx * ddx + ddy * ddy + ddz * ddz)));
-        const double g = s->spk[q] * (r - s->spl0[q]) / r;
-        if (__builtin_expect(r > s->splc[q], 0)) {
-            cand[nc++] = q;
-            if (predrift) sf__sim_defer_pair(defer, a, j, hi);
-        }
-        add_pair(f, 4 * a, 4 * j, hi4, _mm256_mul_pd(_mm256_set1_pd(g), d), last);
-    }
+    /* up to the first group boundary, one at a time (a block's rows start anywhere) */
+    for (; q < qend && (q & 3); q++) single(s, q, hi, cand, &nc, predrift, last);
+    /* the groups, walked with a pointer, in a loop for each prefetch level */
+#define SF_GROUPS(pf)                                                       \
+    for (const sf__sgroup *G = K.sg + (q >> 2); q + 4 <= qend; q += 4, G++) \
+        group4(s, &K, G, q, qend, hi, cand, &nc, predrift, last, pf)
+    if (K.prefetch == 2) SF_GROUPS(2);
+    else if (K.prefetch) SF_GROUPS(1);
+    else SF_GROUPS(0);
+#undef SF_GROUPS
+    for (; q < qend; q++) single(s, q, hi, cand, &nc, predrift, last); /* the last ones */
     /* the nodes' forces are complete: the fused half kick (and the next drift) */
     if (hkick != 0.0) bad = kick_nodes(s, lo, hi, hkick, predrift);
     B->pre_bad = (uint32_t)bad;
@@ -326,17 +341,21 @@ __attribute__((target("avx2"))) uint32_t sf__sim_incoming_avx2(sf_sim_t *s, cons
 {
     const double *restrict x = s->x;
     double *f = s->f;
-    const uint32_t *restrict in = s->in_sp, *restrict e = s->ends4;
+    const uint32_t *restrict in = s->in_sp;
+    const sf__sgroup *restrict sg = s->sg;
     uint32_t p = B->in_lo;
     for (; p + 4 <= B->in_hi; p += 4) {
         const uint32_t q0 = in[p], q1 = in[p + 1], q2 = in[p + 2], q3 = in[p + 3];
-        const uint32_t j0 = e[2 * q0 + 1], j1 = e[2 * q1 + 1], j2 = e[2 * q2 + 1], j3 = e[2 * q3 + 1];
-#define SF_D(q, j) _mm256_sub_pd(_mm256_load_pd(SF_AT4(x, j)), _mm256_load_pd(SF_AT4(x, e[2 * (q)])))
+#define SF_E(q, k) sg[(q) >> 2].e4[2 * ((q) & 3) + (k)] /* k = 0: 4 i, 1: 4 j */
+        const uint32_t j0 = SF_E(q0, 1), j1 = SF_E(q1, 1), j2 = SF_E(q2, 1), j3 = SF_E(q3, 1);
+#define SF_D(q, j) _mm256_sub_pd(_mm256_load_pd(SF_AT4(x, j)), _mm256_load_pd(SF_AT4(x, SF_E(q, 0))))
         const __m256d d0 = SF_D(q0, j0), d1 = SF_D(q1, j1), d2 = SF_D(q2, j2), d3 = SF_D(q3, j3);
 #undef SF_D
-#define SF_P(a) _mm256_set_pd(a[q3], a[q2], a[q1], a[q0])
+#undef SF_E
+#define SF_P(a) _mm256_set_pd(sg[q3 >> 2].a[q3 & 3], sg[q2 >> 2].a[q2 & 3], \
+                              sg[q1 >> 2].a[q1 & 3], sg[q0 >> 2].a[q0 & 3])
         int brk;
-        const __m256d g = force_factor(d0, d1, d2, d3, SF_P(s->spk), SF_P(s->spl0), SF_P(s->splc), &brk);
+        const __m256d g = force_factor(d0, d1, d2, d3, SF_P(k), SF_P(l0), SF_P(lc), &brk);
 #undef SF_P
         if (predrift && __builtin_expect(brk != 0, 0)) {
             const uint32_t j4[4] = {j0, j1, j2, j3};
@@ -416,28 +435,53 @@ AVX2 int kick_nodes_damped(sf_sim_t *s, uint32_t lo, uint32_t hi, double hkick, 
     return bad;
 }
 
+/* masked loads of lanes 0-2 of the [n][3] velocities: lane 3 (the next node's) is
+ * neither read nor used; a, j: 4 times the node (as in sf__sgroup) */
+#define SF_DIFF(y, a, j) _mm256_sub_pd(_mm256_maskload_pd(SF_AT3(y, j), xyz), \
+                                       _mm256_maskload_pd(SF_AT3(y, a), xyz))
+#define SF_DX(a, j) _mm256_sub_pd(_mm256_load_pd(SF_AT4(x, j)), _mm256_load_pd(SF_AT4(x, a)))
+
+/* Damped spring q alone (before the block's first group or after its last), with the
+ * operations of a lane of the group loop in rows_damped. */
+AVX2 void single_damped(sf_sim_t *s, uint32_t q, uint32_t hi, uint32_t *cand, uint32_t *nc,
+                        int predrift, const int last)
+{
+    const double *restrict x = s->x, *restrict v = s->v;
+    const __m256i xyz = _mm256_set_epi64x(0, -1, -1, -1);
+    const uint32_t a = s->si[q], j = s->sp[q].j;
+    const __m256d d = SF_DX(4 * a, 4 * j), w = SF_DIFF(v, 4 * a, 4 * j);
+    double dd[4], ww[4];
+    _mm256_storeu_pd(dd, d);
+    _mm256_storeu_pd(ww, w);
+    const double r = _mm_cvtsd_f64(_mm_sqrt_pd(_mm_set_sd(dd[0] * dd[0] + dd[1] * dd[1] + dd[2] * dd[2])));
+    const double dvd = ww[0] * dd[0] + ww[1] * dd[1] + ww[2] * dd[2];
+    const double gd = s->c[q] * dvd / (r * r);
+    const double g = SF_SK(s, q) * (r - SF_SL0(s, q)) / r + gd;
+    if (__builtin_expect(r > SF_SLC(s, q), 0)) {
+        cand[(*nc)++] = q;
+        if (predrift) sf__sim_defer_pair(s->defer, a, j, hi);
+    }
+    damped_pair(s->f, s->fd, 4 * a, 4 * j, 4 * hi, _mm256_set1_pd(g), _mm256_set1_pd(gd), d,
+                last);
+}
+
 AVX2 uint32_t rows_damped(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkick, int predrift,
                           const int last)
 {
     const double *restrict x = s->x, *restrict v = s->v, *restrict c = s->c;
-    /* masked loads of lanes 0-2 of the [n][3] velocities: lane 3 (the next node's) is
-     * neither read nor used */
     const __m256i xyz = _mm256_set_epi64x(0, -1, -1, -1);
     const sf__spring *restrict sp = s->sp;
     const uint32_t *restrict si = s->si;
     const uint32_t hi = B->hi, qend = s->row[hi], hi4 = 4 * hi;
     uint32_t nc = 0, q = s->row[B->lo];
-    /* a, j: 4 times the node (ends4) */
-#define SF_DIFF(y, a, j) _mm256_sub_pd(_mm256_maskload_pd(SF_AT3(y, j), xyz), \
-                                       _mm256_maskload_pd(SF_AT3(y, a), xyz))
-#define SF_DX(a, j) _mm256_sub_pd(_mm256_load_pd(SF_AT4(x, j)), _mm256_load_pd(SF_AT4(x, a)))
-    const uint32_t *restrict ends4 = s->ends4;
     const sf__kern K = kern_of(s);
     double *f = K.f, *fd = s->fd;
+    /* up to the first group boundary, one at a time (a block's rows start anywhere) */
+    for (; q < qend && (q & 3); q++) single_damped(s, q, hi, cand, &nc, predrift, last);
     for (; q + 4 <= qend; q += 4) {
         const sf__spring *p = sp + q;
-        const uint32_t *e4 = ends4 + 2 * (size_t)q;
-        if (K.prefetch) prefetch_ends(x, f, ends4, q, qend, K.prefetch == 2);
+        const uint32_t *e4 = K.sg[q >> 2].e4;
+        if (K.prefetch) prefetch_ends(x, f, K.sg, q, qend, K.prefetch == 2);
         const uint32_t a0 = e4[0], a1 = e4[2], a2 = e4[4], a3 = e4[6];
         const uint32_t j0 = e4[1], j1 = e4[3], j2 = e4[5], j3 = e4[7];
         const __m256d d0 = SF_DX(a0, j0), d1 = SF_DX(a1, j1);
@@ -450,7 +494,7 @@ AVX2 uint32_t rows_damped(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkic
                                          _mm256_mul_pd(dz, dz));
         const __m256d dvd = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(wx, dx), _mm256_mul_pd(wy, dy)),
                                           _mm256_mul_pd(wz, dz));
-        spring_params(&K, q, &kk, &l0, &lc);
+        spring_params(K.sg + (q >> 2), &kk, &l0, &lc);
         const __m256d r = _mm256_sqrt_pd(r2);
         const __m256d gd = _mm256_div_pd(_mm256_mul_pd(_mm256_loadu_pd(c + q), dvd),
                                          _mm256_mul_pd(r, r));
@@ -469,29 +513,13 @@ AVX2 uint32_t rows_damped(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkic
         damped_pair(f, fd, a3, j3, hi4, SF_LANE(3), d3, last);
 #undef SF_LANE
     }
-    for (; q < qend; q++) { /* the block's last springs, one at a time (same operations) */
-        const sf__spring *p = sp + q;
-        const uint32_t a = si[q], j = p->j;
-        const __m256d d = SF_DX(4 * a, 4 * j), w = SF_DIFF(v, 4 * a, 4 * j);
-        double dd[4], ww[4];
-        _mm256_storeu_pd(dd, d);
-        _mm256_storeu_pd(ww, w);
-        const double r = _mm_cvtsd_f64(_mm_sqrt_pd(_mm_set_sd(dd[0] * dd[0] + dd[1] * dd[1] + dd[2] * dd[2])));
-        const double dvd = ww[0] * dd[0] + ww[1] * dd[1] + ww[2] * dd[2];
-        const double gd = c[q] * dvd / (r * r);
-        const double g = s->spk[q] * (r - s->spl0[q]) / r + gd;
-        if (__builtin_expect(r > s->splc[q], 0)) {
-            cand[nc++] = q;
-            if (predrift) sf__sim_defer_pair(s->defer, a, j, hi);
-        }
-        damped_pair(f, fd, 4 * a, 4 * j, hi4, _mm256_set1_pd(g), _mm256_set1_pd(gd), d, last);
-    }
-#undef SF_DIFF
-#undef SF_DX
+    for (; q < qend; q++) single_damped(s, q, hi, cand, &nc, predrift, last); /* the last ones */
     /* the nodes' forces are complete: the fused damped kick (and the next drift) */
     B->pre_bad = hkick != 0.0 ? (uint32_t)kick_nodes_damped(s, B->lo, hi, hkick, predrift) : 0;
     return nc;
 }
+#undef SF_DIFF
+#undef SF_DX
 
 __attribute__((target("avx2"))) uint32_t sf__sim_rows_damped_avx2(sf_sim_t *s, sf__block *B,
                                                                  uint32_t *cand, double hkick,

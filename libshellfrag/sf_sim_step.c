@@ -82,7 +82,7 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
     double *restrict v = s->v;
     double *restrict fd = s->fd;
     const sf__spring *restrict sp = s->sp;
-    const double *restrict spk = s->spk, *restrict spl0 = s->spl0, *restrict splc = s->splc;
+    const sf__sgroup *restrict sg = s->sg; /* SF_SK etc. without reloading s->sg */
     const uint32_t *restrict row = s->row;
     const double *restrict c = s->c;
     const uint32_t lo = B->lo, hi = B->hi;
@@ -101,10 +101,10 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
         const double dx = x[4 * j] - x[4 * i], dy = x[4 * j + 1] - x[4 * i + 1],
                      dz = x[4 * j + 2] - x[4 * i + 2];
         const double r = sqrt(dx * dx + dy * dy + dz * dz);
-        double g = spk[q] * (r - spl0[q]) / r;
+        double g = sg[q >> 2].k[q & 3] * (r - sg[q >> 2].l0[q & 3]) / r;
         /* a break candidate of the lower block's rows (the same operations give the
          * same r): our endpoint j must not drift ahead either */
-        if (predrift && __builtin_expect(r > splc[q], 0)) defer[j] = 1;
+        if (predrift && __builtin_expect(r > sg[q >> 2].lc[q & 3], 0)) defer[j] = 1;
         if (damped) {
             const double dvd = (v[3 * j] - v[3 * i]) * dx + (v[3 * j + 1] - v[3 * i + 1]) * dy +
                                (v[3 * j + 2] - v[3 * i + 2]) * dz;
@@ -138,7 +138,7 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
             double *fj = f + 4 * (size_t)j, *fdj = damped ? fd + 4 * (size_t)j : NULL;
             const double dx = xj[0] - xi, dy = xj[1] - yi, dz = xj[2] - zi;
             const double r = sqrt(dx * dx + dy * dy + dz * dz);
-            double g = spk[q] * (r - spl0[q]) / r;
+            double g = sg[q >> 2].k[q & 3] * (r - sg[q >> 2].l0[q & 3]) / r;
             if (damped) {
                 const double dvd = (vj[0] - vxi) * dx + (vj[1] - vyi) * dy + (vj[2] - vzi) * dz;
                 const double gd = c[q] * dvd / (r * r);
@@ -160,7 +160,7 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
                 fj[1] -= g * dy;
                 fj[2] -= g * dz;
             }
-            if (__builtin_expect(r > splc[q], 0)) {
+            if (__builtin_expect(r > sg[q >> 2].lc[q & 3], 0)) {
                 cand[nc++] = q;
                 if (predrift) sf__sim_defer_pair(defer, i, j, hi);
             }
@@ -282,7 +282,7 @@ static double spring_strain(const sf_sim_t *s, uint32_t q, double *r_out)
     double dx = xj[0] - xi[0], dy = xj[1] - xi[1], dz = xj[2] - xi[2];
     double r = sqrt(dx * dx + dy * dy + dz * dz);
     if (r_out) *r_out = r;
-    return (r - s->spl0[q]) / s->spl0[q];
+    return (r - SF_SL0(s, q)) / SF_SL0(s, q);
 }
 
 static double hinge_theta(const sf_sim_t *s, uint32_t h)
@@ -344,11 +344,11 @@ static int push_u32(uint32_t **a, size_t *n, size_t *cap, uint32_t v)
 static void break_spring(sf_sim_t *s, uint32_t q)
 {
     sf__spring *p = s->sp + q;
-    if (s->spk[q] == 0 && s->broken[p->ext]) return;
+    if (SF_SK(s, q) == 0 && s->broken[p->ext]) return;
     double r, eps = spring_strain(s, q, &r);
-    s->e_broken += 0.5 * s->spk[q] * (r - s->spl0[q]) * (r - s->spl0[q]);
-    s->spk[q] = 0;
-    s->splc[q] = INFINITY;
+    s->e_broken += 0.5 * SF_SK(s, q) * (r - SF_SL0(s, q)) * (r - SF_SL0(s, q));
+    SF_SK(s, q) = 0;
+    SF_SLC(s, q) = INFINITY;
     if (s->c) s->c[q] = 0;
     if (s->sp_on) s->sp_on[q] = 0;
     s->broken[p->ext] = 1;
@@ -385,7 +385,7 @@ void sf__sim_unload_fresh(sf_sim_t *s)
         double r = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
         /* the elastic part only: the dashpot part stays in fd and f for one more half
          * kick, and its work is booked there like any damping */
-        double g = s->k0[q] * (r - s->spl0[q]) / r;
+        double g = s->k0[q] * (r - SF_SL0(s, q)) / r;
         for (int e = 0; e < 3; e++) {
             s->f[4 * i + e] -= g * d[e];
             s->f[4 * j + e] += g * d[e];
@@ -805,10 +805,10 @@ void sf__sim_energy(const sf_sim_t *s, sf_sim_energy *e)
         if (s->kwall > 0 && pen > 0) wl += 0.5 * s->kwall * s->m[i] * pen * pen;
     }
     for (uint32_t q = 0; q < s->ne; q++) {
-        if (s->spk[q] == 0) continue;
+        if (SF_SK(s, q) == 0) continue;
         double r;
         spring_strain(s, q, &r);
-        el += 0.5 * s->spk[q] * (r - s->spl0[q]) * (r - s->spl0[q]);
+        el += 0.5 * SF_SK(s, q) * (r - SF_SL0(s, q)) * (r - SF_SL0(s, q));
     }
     for (uint32_t h = 0; h < s->nh; h++) {
         if (!s->h_on[h]) continue;
