@@ -465,54 +465,65 @@ AVX2 void single_damped(sf_sim_t *s, uint32_t q, uint32_t hi, uint32_t *cand, ui
                 last);
 }
 
+/* Damped springs q .. q+3 (group G: q a multiple of 4) of the block [.., hi), as group4
+ * with the dashpots: w = v_j - v_i of each, gd and g, fd and f updated. */
+AVX2 void group4_damped(sf_sim_t *s, const sf__kern *K, const sf__sgroup *G, uint32_t q,
+                        uint32_t qend, uint32_t hi, uint32_t *cand, uint32_t *nc, int predrift,
+                        const int last, const int pf)
+{
+    const double *restrict x = K->x, *restrict v = s->v, *restrict c = s->c;
+    const __m256i xyz = _mm256_set_epi64x(0, -1, -1, -1);
+    double *f = K->f, *fd = s->fd;
+    const uint32_t hi4 = 4 * hi;
+    const uint32_t *e4 = G->e4;
+    if (pf) prefetch_ends(x, f, K->sg, q, qend, pf == 2);
+    const uint32_t a0 = e4[0], a1 = e4[2], a2 = e4[4], a3 = e4[6];
+    const uint32_t j0 = e4[1], j1 = e4[3], j2 = e4[5], j3 = e4[7];
+    const __m256d d0 = SF_DX(a0, j0), d1 = SF_DX(a1, j1);
+    const __m256d d2 = SF_DX(a2, j2), d3 = SF_DX(a3, j3);
+    __m256d dx, dy, dz, wx, wy, wz, kk, l0, lc;
+    transpose3(d0, d1, d2, d3, &dx, &dy, &dz);
+    transpose3(SF_DIFF(v, a0, j0), SF_DIFF(v, a1, j1), SF_DIFF(v, a2, j2), SF_DIFF(v, a3, j3),
+               &wx, &wy, &wz);
+    const __m256d r2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+                                     _mm256_mul_pd(dz, dz));
+    const __m256d dvd = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(wx, dx), _mm256_mul_pd(wy, dy)),
+                                      _mm256_mul_pd(wz, dz));
+    spring_params(G, &kk, &l0, &lc);
+    const __m256d r = _mm256_sqrt_pd(r2);
+    const __m256d gd = _mm256_div_pd(_mm256_mul_pd(_mm256_loadu_pd(c + q), dvd),
+                                     _mm256_mul_pd(r, r));
+    const __m256d g = _mm256_add_pd(_mm256_div_pd(_mm256_mul_pd(kk, _mm256_sub_pd(r, l0)), r), gd);
+    const int brk = _mm256_movemask_pd(_mm256_cmp_pd(r, lc, _CMP_GT_OQ));
+    if (__builtin_expect(brk != 0, 0))
+        for (uint32_t e = 0; e < 4; e++)
+            if (brk >> e & 1) {
+                cand[(*nc)++] = q + e;
+                if (predrift) sf__sim_defer_pair(s->defer, s->si[q + e], s->sp[q + e].j, hi);
+            }
+#define SF_LANE(e) _mm256_permute4x64_pd(g, 0x55 * (e)), _mm256_permute4x64_pd(gd, 0x55 * (e))
+    damped_pair(f, fd, a0, j0, hi4, SF_LANE(0), d0, last);
+    damped_pair(f, fd, a1, j1, hi4, SF_LANE(1), d1, last);
+    damped_pair(f, fd, a2, j2, hi4, SF_LANE(2), d2, last);
+    damped_pair(f, fd, a3, j3, hi4, SF_LANE(3), d3, last);
+#undef SF_LANE
+}
+
 AVX2 uint32_t rows_damped(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkick, int predrift,
                           const int last)
 {
-    const double *restrict x = s->x, *restrict v = s->v, *restrict c = s->c;
-    const __m256i xyz = _mm256_set_epi64x(0, -1, -1, -1);
-    const sf__spring *restrict sp = s->sp;
-    const uint32_t *restrict si = s->si;
-    const uint32_t hi = B->hi, qend = s->row[hi], hi4 = 4 * hi;
+    const uint32_t hi = B->hi, qend = s->row[hi];
     uint32_t nc = 0, q = s->row[B->lo];
     const sf__kern K = kern_of(s);
-    double *f = K.f, *fd = s->fd;
     /* up to the first group boundary, one at a time (a block's rows start anywhere) */
     for (; q < qend && (q & 3); q++) single_damped(s, q, hi, cand, &nc, predrift, last);
-    for (; q + 4 <= qend; q += 4) {
-        const sf__spring *p = sp + q;
-        const uint32_t *e4 = K.sg[q >> 2].e4;
-        if (K.prefetch) prefetch_ends(x, f, K.sg, q, qend, K.prefetch == 2);
-        const uint32_t a0 = e4[0], a1 = e4[2], a2 = e4[4], a3 = e4[6];
-        const uint32_t j0 = e4[1], j1 = e4[3], j2 = e4[5], j3 = e4[7];
-        const __m256d d0 = SF_DX(a0, j0), d1 = SF_DX(a1, j1);
-        const __m256d d2 = SF_DX(a2, j2), d3 = SF_DX(a3, j3);
-        __m256d dx, dy, dz, wx, wy, wz, kk, l0, lc;
-        transpose3(d0, d1, d2, d3, &dx, &dy, &dz);
-        transpose3(SF_DIFF(v, a0, j0), SF_DIFF(v, a1, j1), SF_DIFF(v, a2, j2),
-                   SF_DIFF(v, a3, j3), &wx, &wy, &wz);
-        const __m256d r2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
-                                         _mm256_mul_pd(dz, dz));
-        const __m256d dvd = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(wx, dx), _mm256_mul_pd(wy, dy)),
-                                          _mm256_mul_pd(wz, dz));
-        spring_params(K.sg + (q >> 2), &kk, &l0, &lc);
-        const __m256d r = _mm256_sqrt_pd(r2);
-        const __m256d gd = _mm256_div_pd(_mm256_mul_pd(_mm256_loadu_pd(c + q), dvd),
-                                         _mm256_mul_pd(r, r));
-        const __m256d g = _mm256_add_pd(_mm256_div_pd(_mm256_mul_pd(kk, _mm256_sub_pd(r, l0)), r), gd);
-        const int brk = _mm256_movemask_pd(_mm256_cmp_pd(r, lc, _CMP_GT_OQ));
-        if (__builtin_expect(brk != 0, 0))
-            for (uint32_t e = 0; e < 4; e++)
-                if (brk >> e & 1) {
-                    cand[nc++] = q + e;
-                    if (predrift) sf__sim_defer_pair(s->defer, si[q + e], p[e].j, hi);
-                }
-#define SF_LANE(e) _mm256_permute4x64_pd(g, 0x55 * (e)), _mm256_permute4x64_pd(gd, 0x55 * (e))
-        damped_pair(f, fd, a0, j0, hi4, SF_LANE(0), d0, last);
-        damped_pair(f, fd, a1, j1, hi4, SF_LANE(1), d1, last);
-        damped_pair(f, fd, a2, j2, hi4, SF_LANE(2), d2, last);
-        damped_pair(f, fd, a3, j3, hi4, SF_LANE(3), d3, last);
-#undef SF_LANE
-    }
+#define SF_GROUPS(pf)                                                       \
+    for (const sf__sgroup *G = K.sg + (q >> 2); q + 4 <= qend; q += 4, G++) \
+        group4_damped(s, &K, G, q, qend, hi, cand, &nc, predrift, last, pf)
+    if (K.prefetch == 2) SF_GROUPS(2);
+    else if (K.prefetch) SF_GROUPS(1);
+    else SF_GROUPS(0);
+#undef SF_GROUPS
     for (; q < qend; q++) single_damped(s, q, hi, cand, &nc, predrift, last); /* the last ones */
     /* the nodes' forces are complete: the fused damped kick (and the next drift) */
     B->pre_bad = hkick != 0.0 ? (uint32_t)kick_nodes_damped(s, B->lo, hi, hkick, predrift) : 0;
