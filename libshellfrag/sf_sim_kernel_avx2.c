@@ -299,6 +299,25 @@ AVX2 void single(sf_sim_t *s, uint32_t q, uint32_t hi, uint32_t *cand, uint32_t 
     add_pair(s->f, 4 * a, 4 * j, 4 * hi, _mm256_mul_pd(_mm256_set1_pd(g), d), last);
 }
 
+/* The springs q .. qend of a block (rows, rows_damped): one at a time (one) up to the
+ * first group boundary (a block's rows start anywhere), then the groups (grp), walked
+ * with a pointer, in a loop for each prefetch level, then the last ones one at a time. */
+#define SF_BLOCK_SPRINGS(one, grp)                                                  \
+    do {                                                                            \
+        for (; q < qend && (q & 3); q++) one(s, q, hi, cand, &nc, predrift, last); \
+        const sf__sgroup *G = K.sg + (q >> 2);                                      \
+        if (K.prefetch == 2)                                                        \
+            for (; q + 4 <= qend; q += 4, G++)                                      \
+                grp(s, &K, G, q, qend, hi, cand, &nc, predrift, last, 2);           \
+        else if (K.prefetch)                                                        \
+            for (; q + 4 <= qend; q += 4, G++)                                      \
+                grp(s, &K, G, q, qend, hi, cand, &nc, predrift, last, 1);           \
+        else                                                                        \
+            for (; q + 4 <= qend; q += 4, G++)                                      \
+                grp(s, &K, G, q, qend, hi, cand, &nc, predrift, last, 0);           \
+        for (; q < qend; q++) one(s, q, hi, cand, &nc, predrift, last);             \
+    } while (0)
+
 AVX2 uint32_t rows(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkick, int predrift,
                    const int last)
 {
@@ -306,17 +325,7 @@ AVX2 uint32_t rows(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkick, int 
     uint32_t nc = 0, q = s->row[lo];
     int bad = 0;
     const sf__kern K = kern_of(s);
-    /* up to the first group boundary, one at a time (a block's rows start anywhere) */
-    for (; q < qend && (q & 3); q++) single(s, q, hi, cand, &nc, predrift, last);
-    /* the groups, walked with a pointer, in a loop for each prefetch level */
-#define SF_GROUPS(pf)                                                       \
-    for (const sf__sgroup *G = K.sg + (q >> 2); q + 4 <= qend; q += 4, G++) \
-        group4(s, &K, G, q, qend, hi, cand, &nc, predrift, last, pf)
-    if (K.prefetch == 2) SF_GROUPS(2);
-    else if (K.prefetch) SF_GROUPS(1);
-    else SF_GROUPS(0);
-#undef SF_GROUPS
-    for (; q < qend; q++) single(s, q, hi, cand, &nc, predrift, last); /* the last ones */
+    SF_BLOCK_SPRINGS(single, group4);
     /* the nodes' forces are complete: the fused half kick (and the next drift) */
     if (hkick != 0.0) bad = kick_nodes(s, lo, hi, hkick, predrift);
     B->pre_bad = (uint32_t)bad;
@@ -515,22 +524,15 @@ AVX2 uint32_t rows_damped(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkic
     const uint32_t hi = B->hi, qend = s->row[hi];
     uint32_t nc = 0, q = s->row[B->lo];
     const sf__kern K = kern_of(s);
-    /* up to the first group boundary, one at a time (a block's rows start anywhere) */
-    for (; q < qend && (q & 3); q++) single_damped(s, q, hi, cand, &nc, predrift, last);
-#define SF_GROUPS(pf)                                                       \
-    for (const sf__sgroup *G = K.sg + (q >> 2); q + 4 <= qend; q += 4, G++) \
-        group4_damped(s, &K, G, q, qend, hi, cand, &nc, predrift, last, pf)
-    if (K.prefetch == 2) SF_GROUPS(2);
-    else if (K.prefetch) SF_GROUPS(1);
-    else SF_GROUPS(0);
-#undef SF_GROUPS
-    for (; q < qend; q++) single_damped(s, q, hi, cand, &nc, predrift, last); /* the last ones */
+    SF_BLOCK_SPRINGS(single_damped, group4_damped);
     /* the nodes' forces are complete: the fused damped kick (and the next drift) */
     B->pre_bad = hkick != 0.0 ? (uint32_t)kick_nodes_damped(s, B->lo, hi, hkick, predrift) : 0;
     return nc;
 }
 #undef SF_DIFF
 #undef SF_DX
+
+#undef SF_BLOCK_SPRINGS
 
 __attribute__((target("avx2"))) uint32_t sf__sim_rows_damped_avx2(sf_sim_t *s, sf__block *B,
                                                                  uint32_t *cand, double hkick,
