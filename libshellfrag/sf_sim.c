@@ -131,6 +131,7 @@ size_t sf_sim_memory_bytes(const sf_sim_t *s)
                ((size_t)e + 3) / 4 * sizeof(sf__sgroup) /* ends, k, l0, lcrit */;
     if (s->xn != s->x) b += n * 32;
     if (s->xprev) b += n * 32 + e; /* and sp_on */
+    if (s->tri_fv) b += t * (24 + 8 + 12) + (n + 1) * 4; /* tri_w, ntri, ntri_row */
     if (s->c) b += e * 8;
     if (s->fd) b += n * (32 + 8); /* and dloss */
     if (s->hinge_of) b += e * 12;

@@ -17,7 +17,7 @@ void sf_sim_free(sf_sim_t *s)
     if (!s) return;
     void *p[] = {s->node_arena, s->xpub, s->defer, s->fd, s->m, s->x0, s->dloss, s->xprev, s->row, s->sp, s->sg,
                  s->k0, s->eps_th, s->c, s->si, s->int_of, s->cand, s->broken, s->hinge_of, s->sp_tri,
-                 s->tri, s->tri_sp, s->tri_on, s->sp_on, s->hv, s->hs, s->hk, s->hth0, s->h_on, s->hcand, s->blk,
+                 s->tri, s->tri_sp, s->tri_on, s->tri_fv, s->tri_w, s->ntri_row, s->ntri, s->sp_on, s->hv, s->hs, s->hk, s->hth0, s->h_on, s->hcand, s->blk,
                  s->in_sp, s->rem, s->claim, s->log, s->fresh_sp, s->fresh_h, s->out_dir, s->pvd_times, s->pvd_steps};
     for (size_t i = 0; i < sizeof p / sizeof p[0]; i++) free(p[i]);
     free(s);
@@ -297,6 +297,17 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
         if (!nt) { rc = sf__fail(NULL, SF_EINVAL, "p0=%g needs triangles (network has none)", opt->p0); goto fail; }
         ALLOC(s->xprev, 4 * (size_t)n); /* [n][4], as x */
         ALLOC(s->sp_on, ne);
+        if (s->nthreads > 1) { /* the threads' pressure passes (sf_sim_step.c team_forces) */
+            ALLOC(s->tri_fv, 3 * (size_t)nt); ALLOC(s->tri_w, nt);
+            ALLOC(s->ntri_row, (size_t)n + 1); ALLOC(s->ntri, 3 * (size_t)nt);
+            /* node -> triangles by counting sort: ascending triangle ids per node */
+            for (size_t k = 0; k < 3 * (size_t)nt; k++) s->ntri_row[s->tri[k] + 1]++;
+            for (uint32_t i = 0; i < n; i++) s->ntri_row[i + 1] += s->ntri_row[i];
+            for (uint32_t t = 0; t < nt; t++)
+                for (int e = 0; e < 3; e++) s->ntri[s->ntri_row[s->tri[3 * t + e]]++] = t;
+            for (uint32_t i = n; i > 0; i--) s->ntri_row[i] = s->ntri_row[i - 1];
+            s->ntri_row[0] = 0;
+        }
     }
     if (opt->bending) {
         if (!nt) { rc = sf__fail(NULL, SF_EINVAL, "bending=1 needs triangles (network has none)"); goto fail; }

@@ -115,6 +115,13 @@ struct sf_sim {
     uint32_t *tri;     /* [nt][3] */
     uint32_t *tri_sp;  /* [nt][3] internal spring ids */
     uint8_t *tri_on;   /* [nt] pressure acts on it at the last force evaluation */
+    /* pressure with threads (p0 > 0, nthreads > 1 only, else NULL): each triangle's force on each of its vertices and its term of
+     * the pressure work, computed in parallel over triangles, then gathered per node over
+     * its triangles in triangle order (so every f_n gets the serial loop's sums) */
+    double *tri_fv;      /* [nt][3] P0 n / 3 (valid where tri_on) */
+    double *tri_w;       /* [nt] work term, 0 where the triangle was and is unloaded */
+    uint32_t *ntri_row;  /* [n+1] node -> its triangles ntri[ntri_row[i] .. ntri_row[i+1]) */
+    uint32_t *ntri;      /* [3 nt] ascending triangle ids */
     uint8_t *sp_on;    /* [ne] internal order: k > 0 (unbroken), NULL without pressure: the
                           pressure test of a triangle reads 1 byte per spring, not a record */
     /* hinges: edge (a, b), wings c (triangle a b c) and d (triangle b a d) */

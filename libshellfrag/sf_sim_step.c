@@ -228,51 +228,98 @@ static void area_vector(const double *a, const double *b, const double *c, doubl
     n[2] = 0.5 * (u[0] * w[1] - u[1] * w[0]);
 }
 
-/* Pressure forces (serial, triangle order). When the nodes moved from xprev, add the
- * exact work P0 * (volume swept by each loaded triangle moving linearly): the area
- * vector is quadratic along the path (Simpson is exact) and the centroid moves straight
- * (by the sum of the vertex moves / 3), so on a closed surface the sum is exactly
- * P0 * (V(t+dt) - V(t)). Divisions are few on purpose: at about 5 cycles each they were
- * most of a pressure step (21 per triangle; now 4). */
-static void pressure_forces(sf_sim_t *s, int advanced)
+/* The pressure of triangle t: sets its on flag, returns it; fv = P0 n / 3 (the force on
+ * each vertex) where on, *w its term of the pressure work (0 where it was and is
+ * unloaded: adds nothing, as the work's sum is never -0). When the nodes moved from
+ * xprev, the work is exactly P0 * (volume swept by each loaded triangle moving
+ * linearly): the area vector is quadratic along the path (Simpson is exact) and the
+ * centroid moves straight (by the sum of the vertex moves / 3), so on a closed surface
+ * the sum is exactly P0 * (V(t+dt) - V(t)). Divisions are few on purpose: at about 5
+ * cycles each they were most of a pressure step (21 per triangle; now 4). */
+ALWAYS_INLINE int tri_pressure(sf_sim_t *s, uint32_t t, int advanced, double fv[3], double *w)
 {
     const double P = s->opt.p0;
     const double *restrict x = s->x, *restrict xp = s->xprev;
-    double work = 0;
-    for (uint32_t t = 0; t < s->nt; t++) {
-        const uint32_t *v = s->tri + 3 * t;
-        const int on = pressure_on(s, t), was_on = s->tri_on[t];
-        const int moved_on = advanced && (on || was_on);
-        s->tri_on[t] = (uint8_t)on;
-        if (!on && !moved_on) continue;
-        const double *x0 = SF_X4(x, v[0]), *x1 = SF_X4(x, v[1]), *x2 = SF_X4(x, v[2]);
-        double n1[3];
-        area_vector(x0, x1, x2, n1);
-        if (moved_on) {
-            const double *p0 = SF_X4(xp, v[0]), *p1 = SF_X4(xp, v[1]), *p2 = SF_X4(xp, v[2]);
-            double n0[3], nh[3], mid[3][3], sw = 0;
-            for (int d = 0; d < 3; d++) {
-                mid[0][d] = 0.5 * (p0[d] + x0[d]);
-                mid[1][d] = 0.5 * (p1[d] + x1[d]);
-                mid[2][d] = 0.5 * (p2[d] + x2[d]);
-            }
-            area_vector(p0, p1, p2, n0);
-            area_vector(mid[0], mid[1], mid[2], nh);
-            for (int d = 0; d < 3; d++) {
-                const double moved = (x0[d] - p0[d]) + (x1[d] - p1[d]) + (x2[d] - p2[d]);
-                sw += moved * (n0[d] + 4.0 * nh[d] + n1[d]);
-            }
-            /* centroid move (/3) times the Simpson mean area (/6) */
-            work += P * (sw / 18.0) * 0.5 * (double)(on + was_on);
-        }
-        if (!on) continue;
+    const uint32_t *v = s->tri + 3 * t;
+    const int on = pressure_on(s, t), was_on = s->tri_on[t];
+    const int moved_on = advanced && (on || was_on);
+    s->tri_on[t] = (uint8_t)on;
+    *w = 0.0;
+    if (!on && !moved_on) return 0;
+    const double *x0 = SF_X4(x, v[0]), *x1 = SF_X4(x, v[1]), *x2 = SF_X4(x, v[2]);
+    double n1[3];
+    area_vector(x0, x1, x2, n1);
+    if (moved_on) {
+        const double *p0 = SF_X4(xp, v[0]), *p1 = SF_X4(xp, v[1]), *p2 = SF_X4(xp, v[2]);
+        double n0[3], nh[3], mid[3][3], sw = 0;
         for (int d = 0; d < 3; d++) {
-            const double fv = P * n1[d] / 3.0; /* a third to each vertex */
-            s->f[4 * v[0] + d] += fv;
-            s->f[4 * v[1] + d] += fv;
-            s->f[4 * v[2] + d] += fv;
+            mid[0][d] = 0.5 * (p0[d] + x0[d]);
+            mid[1][d] = 0.5 * (p1[d] + x1[d]);
+            mid[2][d] = 0.5 * (p2[d] + x2[d]);
+        }
+        area_vector(p0, p1, p2, n0);
+        area_vector(mid[0], mid[1], mid[2], nh);
+        for (int d = 0; d < 3; d++) {
+            const double moved = (x0[d] - p0[d]) + (x1[d] - p1[d]) + (x2[d] - p2[d]);
+            sw += moved * (n0[d] + 4.0 * nh[d] + n1[d]);
+        }
+        /* centroid move (/3) times the Simpson mean area (/6) */
+        *w = P * (sw / 18.0) * 0.5 * (double)(on + was_on);
+    }
+    if (on)
+        for (int d = 0; d < 3; d++) fv[d] = P * n1[d] / 3.0; /* a third to each vertex */
+    return on;
+}
+
+/* Pressure forces and work on one thread: triangle by triangle, each adding its force to
+ * its vertices (f_n gets its triangles' forces in triangle order). */
+static void pressure_scatter(sf_sim_t *s, int advanced)
+{
+    double work = 0, w, fv[3];
+    for (uint32_t t = 0; t < s->nt; t++) {
+        const int on = tri_pressure(s, t, advanced, fv, &w);
+        work += w;
+        if (!on) continue;
+        const uint32_t *v = s->tri + 3 * t;
+        for (int d = 0; d < 3; d++) {
+            s->f[4 * v[0] + d] += fv[d];
+            s->f[4 * v[1] + d] += fv[d];
+            s->f[4 * v[2] + d] += fv[d];
         }
     }
+    s->w_press += work;
+}
+
+/* The same shared by threads, in three passes: pressure_tris over triangles (into
+ * tri_fv, tri_w), pressure_gather over nodes (each adds its triangles' forces in
+ * triangle order: the sums of pressure_scatter), pressure_work (serial, in triangle
+ * order: its sum). */
+static void pressure_tris(sf_sim_t *s, uint32_t t_lo, uint32_t t_hi)
+{
+    for (uint32_t t = t_lo; t < t_hi; t++) tri_pressure(s, t, 1, s->tri_fv + 3 * (size_t)t, s->tri_w + t);
+}
+
+static void pressure_gather(sf_sim_t *s, uint32_t lo, uint32_t hi)
+{
+    const uint32_t *restrict row = s->ntri_row, *restrict tr = s->ntri;
+    const double *restrict fv = s->tri_fv;
+    const uint8_t *restrict on = s->tri_on;
+    for (uint32_t i = lo; i < hi; i++) {
+        double *fi = s->f + 4 * (size_t)i;
+        for (uint32_t k = row[i]; k < row[i + 1]; k++) {
+            const uint32_t t = tr[k];
+            if (!on[t]) continue;
+            fi[0] += fv[3 * t];
+            fi[1] += fv[3 * t + 1];
+            fi[2] += fv[3 * t + 2];
+        }
+    }
+}
+
+static void pressure_work(sf_sim_t *s)
+{
+    double work = 0;
+    for (uint32_t t = 0; t < s->nt; t++) work += s->tri_w[t];
     s->w_press += work;
 }
 
@@ -436,8 +483,37 @@ static void serial_forces(sf_sim_t *s, int advanced)
 {
     s->n_hcand = 0;
     if (s->nh) hinge_forces(s);
-    if (s->opt.p0 > 0) pressure_forces(s, advanced);
+    if (s->opt.p0 > 0) pressure_scatter(s, advanced);
     apply_breaks(s);
+}
+
+/* serial_forces inside a parallel region (every thread of the team calls it): with more
+ * than one thread and pressure, hinges on one thread (their forces come first in every
+ * f_n, as in serial_forces), the pressure passes over triangles and over the node blocks
+ * shared out, the rest on one thread. */
+static void team_forces(sf_sim_t *s)
+{
+    const int T = omp_get_num_threads();
+    if (!(s->opt.p0 > 0) || T == 1 || !s->tri_fv) {
+#pragma omp single
+        serial_forces(s, 1);
+        return;
+    }
+#pragma omp single
+    {
+        s->n_hcand = 0;
+        if (s->nh) hinge_forces(s);
+    }
+#pragma omp for schedule(static)
+    for (int c = 0; c < T; c++)
+        pressure_tris(s, (uint32_t)((uint64_t)s->nt * c / T), (uint32_t)((uint64_t)s->nt * (c + 1) / T));
+#pragma omp for schedule(static)
+    for (int b = 0; b < s->nblocks; b++) pressure_gather(s, s->blk[b].lo, s->blk[b].hi);
+#pragma omp single
+    {
+        pressure_work(s);
+        apply_breaks(s);
+    }
 }
 
 /* predrift (with hkick only): also drift the nodes for the next step, see one_step. */
@@ -674,8 +750,7 @@ static int one_step(sf_sim_t *s, int predrift)
             }
             if (!fused) {
 #pragma omp barrier
-#pragma omp single
-                serial_forces(s, 1);
+                team_forces(s);
                 k = 0;
                 while ((b = take_block(s, PHASE_KICK, t, &k)) >= 0) block_kick(s, b);
             }
