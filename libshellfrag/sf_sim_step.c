@@ -8,9 +8,11 @@
  * reaction scattered to f_j when j is in the same block; a spring crossing from a lower
  * block is computed a second time by the owner of j ("incoming" springs, done first).
  * Either way every f_n receives its contributions in the order of the spring index
- * (i, j), from 0.0, so the sums are bitwise the same for any partition. Hinges and
- * pressure scatter into shared nodes, so they run on one thread in a fixed order.
- * Global sums (energies) are computed serially in a fixed order.
+ * (i, j), from 0.0, so the sums are bitwise the same for any partition. Hinges
+ * scatter into shared nodes, so they run on one thread in a fixed order; pressure does
+ * too on one thread, and with more each node gathers its triangles' forces in triangle
+ * order (team_forces: the same sums). Global sums (energies, the pressure work) are
+ * computed serially in a fixed order.
  */
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC optimize("O3")
