@@ -128,7 +128,7 @@ size_t sf_sim_memory_bytes(const sf_sim_t *s)
     size_t n = s->n, e = s->ne, t = s->nt, h = s->nh;
     /* per node: x [4], xpub, v, x0 [3], f [4], m, inv_m; defer */
     size_t b = sizeof *s + n * 8 * (4 + 3 * 3 + 4 + 2) + n + (n + 1) * 4 + e * (sizeof(sf__spring) + 8 + 8 + 4 + 4 + 4 + 1) +
-               ((size_t)e + 3) / 4 * sizeof(sf__sgroup) /* ends, k, l0, lcrit */;
+               SF__SGROUPS(e) * sizeof(sf__sgroup) /* ends, k, l0, lcrit */;
     if (s->xn != s->x) b += n * 32;
     if (s->xprev) b += n * 32 + e; /* and sp_on */
     if (s->tri_fv) b += t * (24 + 8 + 12) + (n + 1) * 4; /* tri_w, ntri, ntri_row */

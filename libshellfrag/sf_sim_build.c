@@ -210,9 +210,9 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
     if (node_arena(s)) goto nomem;
     ALLOC(s->xpub, 3 * (size_t)n); ALLOC(s->x0, 3 * (size_t)n); ALLOC(s->m, n);
     ALLOC(s->row, (size_t)n + 1); ALLOC(s->sp, ne);
-    s->sg = aligned_alloc(64, sizeof *s->sg * (((size_t)ne + 3) / 4 + 1));
+    s->sg = aligned_alloc(64, sizeof *s->sg * SF__SGROUPS(ne));
     if (!s->sg) goto nomem;
-    memset(s->sg, 0, sizeof *s->sg * (((size_t)ne + 3) / 4 + 1));
+    memset(s->sg, 0, sizeof *s->sg * SF__SGROUPS(ne));
     ALLOC(s->k0, ne); ALLOC(s->eps_th, ne);
     ALLOC(s->si, ne); ALLOC(s->int_of, ne); ALLOC(s->cand, ne); ALLOC(s->broken, ne);
     ALLOC(key, ne);

@@ -15,8 +15,9 @@
  * groups of four consecutive springs (sf__sgroup, "array of structures of arrays"): the
  * SIMD kernels load the four values of a parameter with one aligned vector load, and
  * the whole loop reads one stream through one pointer (three registers fewer than
- * separate arrays, which the loop was short of: in-process A/B 10% faster at N =
- * 23,000, one thread). SF_SK, SF_SL0 and SF_SLC name one spring's values.
+ * separate arrays, which the loop was short of: at N = 23,000 about 6% faster on one
+ * thread, 4-6% on two, separate runs). SF_SK, SF_SL0 and SF_SLC name one spring's
+ * values.
  * A broken spring has k = 0 and lcrit = +inf: no branch in the force loop.
  */
 typedef struct sf__spring {
@@ -24,7 +25,9 @@ typedef struct sf__spring {
     uint32_t ext; /* index in the caller's (mesh / network) order */
 } sf__spring;
 
-/* Springs 4 g .. 4 g + 3 (the last group padded with zeros), 128 bytes, 64-aligned. */
+/* Springs 4 g .. 4 g + 3, 128 bytes, 64-aligned; the array has (ne + 3) / 4 + 1 groups,
+ * zero beyond spring ne - 1 (never read by the loops; the extra one keeps ne = 0 a
+ * valid allocation). */
 typedef struct sf__sgroup {
     uint32_t e4[8]; /* 4 i, 4 j of each spring: x_i and f_i are at byte 8 * (4 i), an
                        address the loads compute themselves (AVX2 kernels only: wraps
@@ -34,6 +37,7 @@ typedef struct sf__sgroup {
     double lc[4];   /* l0 (1 + eps_threshold): breaks when l > lcrit; +inf once broken */
 } sf__sgroup;
 
+#define SF__SGROUPS(ne) (((size_t)(ne) + 3) / 4 + 1)
 #define SF_SK(s, q) ((s)->sg[(q) >> 2].k[(q) & 3])
 #define SF_SL0(s, q) ((s)->sg[(q) >> 2].l0[(q) & 3])
 #define SF_SLC(s, q) ((s)->sg[(q) >> 2].lc[(q) & 3])
@@ -115,9 +119,10 @@ struct sf_sim {
     uint32_t *tri;     /* [nt][3] */
     uint32_t *tri_sp;  /* [nt][3] internal spring ids */
     uint8_t *tri_on;   /* [nt] pressure acts on it at the last force evaluation */
-    /* pressure with threads (p0 > 0, nthreads > 1 only, else NULL): each triangle's force on each of its vertices and its term of
-     * the pressure work, computed in parallel over triangles, then gathered per node over
-     * its triangles in triangle order (so every f_n gets the serial loop's sums) */
+    /* pressure with threads (p0 > 0 and nthreads > 1, else NULL): each triangle's force
+     * on each of its vertices and its term of the pressure work, computed in parallel
+     * over triangles, then gathered per node over its triangles in triangle order (so
+     * every f_n gets the serial loop's sums) */
     double *tri_fv;      /* [nt][3] P0 n / 3 (valid where tri_on) */
     double *tri_w;       /* [nt] work term, 0 where the triangle was and is unloaded */
     uint32_t *ntri_row;  /* [n+1] node -> its triangles ntri[ntri_row[i] .. ntri_row[i+1]) */
