@@ -769,10 +769,13 @@ static int one_step(sf_sim_t *s, int predrift)
 
 /* Whether the step after the one about to run (step k of this call) is certain to run
  * with nothing observing the state in between (no end of the call, no output, no
- * progress report): only then may the force loop drift ahead (one_step). A stop
- * request or a full break log is then acted on one step later. */
+ * progress report, no stop request): only then may the force loop drift ahead
+ * (one_step). A stop request (from any thread) or a full break log is acted on one
+ * step later: the step about to run then does not drift ahead, so the next pre-step
+ * check sees a state it can stop at. */
 static int next_step_certain(const sf_sim_t *s, uint64_t k, uint64_t n, int run)
 {
+    if (atomic_load(&s->stop) || s->oom) return 0;
     const uint64_t next = s->steps + 1;
     const double t_next = (double)next * s->dt;
     if (run) {

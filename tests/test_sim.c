@@ -2,10 +2,12 @@
  * strain under pressure, energy conservation and ledger, breaking exactly at the
  * threshold, determinism (threads, checkpoint) and error handling. */
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <time.h>
 
 #include "sf_test.h"
 
@@ -462,6 +464,50 @@ START_TEST(cancel_and_resume)
 }
 END_TEST
 
+/* A stop requested from another thread while the steps drift ahead (undamped, no
+ * progress report, so every step but the last is certain to be followed by another)
+ * still cancels the call within a step, and leaves a state that continues exactly. */
+typedef struct { sf_sim_t *sim; uint64_t n; int rc; } step_job;
+static void *step_thread(void *user)
+{
+    step_job *j = user;
+    j->rc = sf_sim_step(j->sim, j->n);
+    return NULL;
+}
+
+START_TEST(stop_request_from_another_thread)
+{
+    sf_mesh_t *m = mesh_n(500, 23);
+    sf_sim_options o = opts();
+    o.v0 = 0.05;
+    o.zeta = 0;
+    for (int threads = 1; threads <= 2; threads++) {
+        o.threads = threads;
+        sf_sim_t *a = NULL, *b = NULL;
+        SF_ASSERT_OK(sf_sim_create(&a, m, &o));
+        SF_ASSERT_OK(sf_sim_create(&b, m, &o));
+        /* many seconds of steps, unless the stop acts */
+        step_job job = {a, 50u * 1000 * 1000, -1};
+        pthread_t t;
+        ck_assert_int_eq(pthread_create(&t, NULL, step_thread, &job), 0);
+        const struct timespec pause = {0, 30 * 1000 * 1000};
+        nanosleep(&pause, NULL);
+        sf_sim_request_stop(a);
+        pthread_join(t, NULL);
+        ck_assert_int_eq(job.rc, SF_ECANCELED);
+        ck_assert_ptr_nonnull(strstr(sf_sim_errmsg(a), "stop requested"));
+        const uint64_t done = sf_sim_steps(a);
+        ck_assert_uint_lt(done, job.n);
+        SF_ASSERT_OK(sf_sim_step(a, 7));
+        SF_ASSERT_OK(sf_sim_step(b, done + 7));
+        run_and_compare(a, b);
+        sf_sim_free(a);
+        sf_sim_free(b);
+    }
+    sf_mesh_free(m);
+}
+END_TEST
+
 /* The caller's positions are a copy of the library's padded, double-buffered ones: at
  * a fixed address, and current after every call and inside the progress callback,
  * also while the force loop drifts ahead (undamped, two threads) between reports. */
@@ -911,6 +957,7 @@ Suite *sf_sim_suite(void)
     tcase_add_loop_test(c, kernel_matches_plain_loop, 0, 4);
     tcase_add_loop_test(c, one_call_equals_single_steps, 0, 4);
     tcase_add_test(c, cancel_and_resume);
+    tcase_add_test(c, stop_request_from_another_thread);
     tcase_add_loop_test(c, positions_published, 0, 2);
     tcase_add_test(c, run_stops_after_quiet_time);
     tcase_add_test(c, output_files);
