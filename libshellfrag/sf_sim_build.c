@@ -18,7 +18,7 @@ void sf_sim_free(sf_sim_t *s)
     void *p[] = {s->node_arena, s->xpub, s->defer, s->fd, s->m, s->x0, s->dloss, s->xprev, s->row, s->sp, s->sg,
                  s->k0, s->eps_th, s->c, s->si, s->int_of, s->cand, s->broken, s->hinge_of, s->sp_tri,
                  s->tri, s->tri_sp, s->tri_on, s->tri_fv, s->tri_w, s->ntri_row, s->ntri, s->sp_on, s->hv, s->hs, s->hk, s->hth0, s->h_on, s->hcand, s->blk,
-                 s->in_sp, s->rem, s->claim, s->log, s->fresh_sp, s->fresh_h, s->out_dir, s->pvd_times, s->pvd_steps};
+                 s->in_sp, s->rem, s->claim, s->flag, s->log, s->fresh_sp, s->fresh_h, s->out_dir, s->pvd_times, s->pvd_steps};
     for (size_t i = 0; i < sizeof p / sizeof p[0]; i++) free(p[i]);
     free(s);
 }
@@ -160,9 +160,11 @@ static int make_blocks(sf_sim_t *s)
     s->blk = aligned_alloc(64, sizeof *s->blk * (size_t)s->nblocks);
     if (s->blk) memset(s->blk, 0, sizeof *s->blk * (size_t)s->nblocks);
     s->claim = malloc(sizeof *s->claim * 3 * (size_t)s->nthreads);
+    s->flag = aligned_alloc(64, sizeof *s->flag * (size_t)s->nthreads);
     s->defer = calloc(s->n, 1);
-    if (!s->blk || !s->claim || !s->defer) return SF_ENOMEM;
+    if (!s->blk || !s->claim || !s->flag || !s->defer) return SF_ENOMEM;
     for (int i = 0; i < 3 * s->nthreads; i++) atomic_init(&s->claim[i], 0);
+    for (int t = 0; t < s->nthreads; t++) atomic_init(&s->flag[t].seq, 0);
     return sf__sim_partition_equal(s);
 }
 

@@ -72,6 +72,19 @@ typedef struct sf__block {
     double busy;       /* seconds in the force phase since the last re-partition */
 } sf__block;
 
+/* A flag of the step team (sf_sim_step.c, team_steps): a step counter on a cache line of
+ * its own, as each is written by one thread and read by the others. */
+typedef struct sf__team_flag {
+    _Alignas(64) atomic_uint seq;
+} sf__team_flag;
+
+/* What the threads of a step do (one_step): the fused half kick (0: none), drift ahead,
+ * whether the last step drifted ahead, whether the kick is fused. */
+typedef struct sf__step_plan {
+    double hkick;
+    int pre, drifted, fused;
+} sf__step_plan;
+
 struct sf_sim {
     char errmsg[SF__ERRMSG_LEN];
     sf_sim_options opt;
@@ -83,6 +96,12 @@ struct sf_sim {
     int nblocks;
     uint32_t balance_steps; /* steps since the last re-partition */
     atomic_uint *claim; /* [3][nthreads] blocks taken of each thread's share, per phase */
+    /* the step team (sf_sim_step.c, team_steps): a parallel region over many steps in
+     * which thread 0 runs the loop and starts each step's parallel part with flag[0]
+     * (flag[t]: thread t finished it). team: the team's size while one runs, else 0. */
+    sf__team_flag *flag; /* [nthreads] */
+    int team, team_quit;
+    sf__step_plan plan; /* of the step the team is running */
 
     uint32_t n, ne, nt, nh;
 

@@ -19,6 +19,7 @@
 #endif
 #include <float.h>
 #include <omp.h>
+#include <sched.h>
 #include <stdlib.h>
 
 #include "sf_sim_internal.h"
@@ -695,6 +696,112 @@ static void block_kick(sf_sim_t *s, int b)
     }
 }
 
+/* The parallel part of a step, run by every thread t of the team (one_step): the drift
+ * unless the last step drifted ahead, the forces of the blocks (with the fused kick and
+ * the drift ahead, if planned), else the team's serial forces and the kick. */
+static void step_part(sf_sim_t *s, int t, const sf__step_plan *p)
+{
+    const int T = s->nthreads;
+    int k = 0, b;
+    if (!p->drifted) { /* the same for every thread */
+        while ((b = take_block(s, PHASE_DRIFT, t, &k)) >= 0) block_drift(s, b);
+#pragma omp barrier
+    }
+    /* every thread reads the same flags after the barrier: all skip, or none */
+    if (any_diverged(s)) return;
+    k = 0;
+    while ((b = take_block(s, PHASE_FORCES, t, &k)) >= 0) {
+        const double t0 = T > 1 ? omp_get_wtime() : 0;
+        block_forces(s, b, p->hkick, p->pre);
+        if (T > 1) s->blk[b].busy += omp_get_wtime() - t0; /* for sf__sim_balance */
+    }
+    if (!p->fused) {
+#pragma omp barrier
+        team_forces(s);
+        k = 0;
+        while ((b = take_block(s, PHASE_KICK, t, &k)) >= 0) block_kick(s, b);
+    }
+}
+
+/* The step team: one parallel region over a run of steps (team_steps) instead of one a
+ * step. libgomp's fork and join each wake the other threads with a futex system call,
+ * about 2 us each on the VM this was tuned on (4.3 of a 2-thread step's 130 us at
+ * N = 23,000), where a cache line moves between the cores in about 0.25 us. So thread 0
+ * runs the steps and starts the parallel part of each by advancing flag[0]; the others
+ * wait for that spinning (then yielding, so that more threads than cores and valgrind's
+ * one-at-a-time threads still progress), do their part and advance their own flag,
+ * which thread 0 waits for. The release/acquire pairs order everything written before. */
+static void team_wait(const sf__team_flag *f, unsigned differs_from, unsigned equals, int eq)
+{
+    for (unsigned spins = 0;; spins++) {
+        const unsigned v = atomic_load_explicit(&f->seq, memory_order_acquire);
+        if (eq ? v == equals : v != differs_from) return;
+        if (spins < 2048) {
+#if defined(__x86_64__) || defined(__i386__)
+            __builtin_ia32_pause();
+#endif
+        } else {
+            sched_yield();
+        }
+    }
+}
+
+static void team_step(sf_sim_t *s, const sf__step_plan *p)
+{
+    s->plan = *p;
+    const unsigned g = atomic_load_explicit(&s->flag[0].seq, memory_order_relaxed) + 1;
+    atomic_store_explicit(&s->flag[0].seq, g, memory_order_release);
+    step_part(s, 0, p);
+    for (int t = 1; t < s->team; t++) team_wait(&s->flag[t], 0, g, 1);
+}
+
+static void team_worker(sf_sim_t *s, int t, unsigned seen)
+{
+    for (;;) {
+        team_wait(&s->flag[0], seen, 0, 0);
+        seen = atomic_load_explicit(&s->flag[0].seq, memory_order_acquire);
+        if (s->team_quit) return;
+        step_part(s, t, &s->plan);
+        atomic_store_explicit(&s->flag[t].seq, seen, memory_order_release);
+    }
+}
+
+static int one_step(sf_sim_t *s, int predrift);
+static int next_step_certain(const sf_sim_t *s, uint64_t k, uint64_t n, int run);
+
+/* Step k of the call (which next_step_certain said is followed by another) and the steps
+ * after it while each is followed by another, in one parallel region (the step team);
+ * the last step run is the first not followed for certain, or one that failed: *k is
+ * its index, and the caller's checks after a step follow. Between these steps the
+ * caller would check nothing (next_step_certain). */
+static int team_steps(sf_sim_t *s, uint64_t *k, uint64_t n, int run)
+{
+    int rc = SF_OK;
+    const unsigned seen = atomic_load_explicit(&s->flag[0].seq, memory_order_relaxed);
+    s->team_quit = 0;
+#pragma omp parallel num_threads(s->nthreads)
+    {
+        const int t = omp_get_thread_num();
+        if (t == 0) {
+            s->team = omp_get_num_threads();
+            for (int certain = 1;;) {
+                rc = one_step(s, certain);
+                if (rc != SF_OK || !certain) break;
+                ++*k;
+                certain = next_step_certain(s, *k, n, run);
+            }
+            s->team = 0;
+            s->team_quit = 1;
+            atomic_store_explicit(&s->flag[0].seq,
+                                  atomic_load_explicit(&s->flag[0].seq, memory_order_relaxed) + 1,
+                                  memory_order_release);
+        } else {
+            team_worker(s, t, seen);
+        }
+    }
+    return rc;
+}
+
 /* One velocity Verlet step. The second half kick is fused into the force loop when no
  * serial force (hinge, pressure) follows and no dashpot reads velocities.
  *
@@ -727,36 +834,20 @@ static int one_step(sf_sim_t *s, int predrift)
     s->predrifted = 0;
     if (drifted && s->predrift_bad) return diverged_error(s); /* this step's drift */
     sf__sim_balance(s); /* no deferred drift is pending here */
-    /* Few synchronisation points per step: fork and join when the kick is fused and the
-     * last step drifted ahead (the breaks are then applied after the join); a barrier
-     * after the drift when it did not; otherwise one more barrier and a single-threaded
-     * section for hinges, pressure and breaks. Each thread does its own share of the
-     * blocks, then the others' leftovers (take_block; which thread does a block changes
-     * no result). */
+    /* Few synchronisation points per step: a start and an end when the kick is fused
+     * and the last step drifted ahead (the breaks are then applied after the end); a
+     * barrier after the drift when it did not; otherwise one more barrier and a
+     * single-threaded section for hinges, pressure and breaks. The start and end are
+     * the step team's flags inside a run of steps (team_steps), else a parallel region
+     * of its own. Each thread does its own share of the blocks, then the others'
+     * leftovers (take_block; which thread does a block changes no result). */
     reset_claims(s);
+    const sf__step_plan plan = {hkick, pre, drifted, fused};
+    if (s->team) {
+        team_step(s, &plan);
+    } else {
 #pragma omp parallel num_threads(T) if (T > 1)
-    {
-        const int t = omp_get_thread_num();
-        int k = 0, b;
-        if (!drifted) { /* the same for every thread */
-            while ((b = take_block(s, PHASE_DRIFT, t, &k)) >= 0) block_drift(s, b);
-#pragma omp barrier
-        }
-        /* every thread reads the same flags after the barrier: all skip, or none */
-        if (!any_diverged(s)) {
-            k = 0;
-            while ((b = take_block(s, PHASE_FORCES, t, &k)) >= 0) {
-                const double t0 = T > 1 ? omp_get_wtime() : 0;
-                block_forces(s, b, hkick, pre);
-                if (T > 1) s->blk[b].busy += omp_get_wtime() - t0; /* for sf__sim_balance */
-            }
-            if (!fused) {
-#pragma omp barrier
-                team_forces(s);
-                k = 0;
-                while ((b = take_block(s, PHASE_KICK, t, &k)) >= 0) block_kick(s, b);
-            }
-        }
+        step_part(s, omp_get_thread_num(), &plan);
     }
     /* a diverged state gets no forces, breaks or energy bookings: they would be inf/NaN */
     if (any_diverged(s)) return diverged_error(s);
@@ -842,7 +933,9 @@ static int advance(sf_sim_t *s, uint64_t n, int run)
                           (unsigned long long)s->steps);
             break;
         }
-        if ((rc = one_step(s, next_step_certain(s, k, n, run))) != SF_OK) break;
+        const int certain = next_step_certain(s, k, n, run);
+        rc = certain && s->nthreads > 1 ? team_steps(s, &k, n, run) : one_step(s, certain);
+        if (rc != SF_OK) break;
         if (s->oom && !s->predrifted) {
             s->oom = 0;
             rc = sf__fail(s->errmsg, SF_ENOMEM, "sf_sim: break log could not grow at step %llu",

@@ -347,12 +347,25 @@ static void run_and_compare(const sf_sim_t *a, const sf_sim_t *b)
     free(bb);
 }
 
+/* run_and_compare, then free both and the mesh */
+static void compare_and_free(sf_sim_t *a, sf_sim_t *b, sf_mesh_t *m)
+{
+    run_and_compare(a, b);
+    sf_sim_free(a);
+    sf_sim_free(b);
+    sf_mesh_free(m);
+}
+
+/* 1 thread against 2 (damped; viscous damping; with bending and pressure) and, undamped,
+ * against 3: more threads than this machine's two cores (the step team then waits by
+ * yielding the core). */
 START_TEST(threads_bitwise_identical)
 {
     sf_mesh_t *m = mesh_n(3000, 17);
     sf_sim_options o = opts();
     o.v0 = 0.05;
-    o.gamma = 0.01;
+    o.gamma = _i == 2 ? 0 : 0.01;
+    o.zeta = _i == 2 ? 0 : o.zeta;
     o.bending = (_i == 1);
     o.thickness = 0.05;
     o.p0 = _i == 1 ? 0.01 : 0;
@@ -360,15 +373,12 @@ START_TEST(threads_bitwise_identical)
     sf_sim_t *a = NULL, *b = NULL;
     o.threads = 1;
     SF_ASSERT_OK(sf_sim_create(&a, m, &o));
-    o.threads = 2;
+    o.threads = _i == 2 ? 3 : 2;
     SF_ASSERT_OK(sf_sim_create(&b, m, &o));
     SF_ASSERT_OK(sf_sim_step(a, 250));
     SF_ASSERT_OK(sf_sim_step(b, 250));
     ck_assert(sf_sim_n_broken(a) > 100);
-    run_and_compare(a, b);
-    sf_sim_free(a);
-    sf_sim_free(b);
-    sf_mesh_free(m);
+    compare_and_free(a, b, m);
 }
 END_TEST
 
@@ -392,10 +402,7 @@ START_TEST(one_call_equals_single_steps)
     SF_ASSERT_OK(sf_sim_step(a, K));
     for (uint64_t k = 0; k < K; k++) SF_ASSERT_OK(sf_sim_step(b, 1));
     ck_assert_uint_gt(sf_sim_n_broken(a), 10);
-    run_and_compare(a, b);
-    sf_sim_free(a);
-    sf_sim_free(b);
-    sf_mesh_free(m);
+    compare_and_free(a, b, m);
 }
 END_TEST
 
@@ -421,10 +428,7 @@ START_TEST(checkpoint_resume_identical)
     SF_ASSERT_OK(sf_sim_load(&b, path));
     SF_ASSERT_OK(sf_sim_step(b, 200));
     ck_assert(sf_sim_n_broken(a) > 0);
-    run_and_compare(a, b);
-    sf_sim_free(a);
-    sf_sim_free(b);
-    sf_mesh_free(m);
+    compare_and_free(a, b, m);
 }
 END_TEST
 
@@ -952,7 +956,7 @@ Suite *sf_sim_suite(void)
     tcase_add_test(c, membrane_strain_under_pressure);
     tcase_add_loop_test(c, ledger_balance, 0, 5);
     tcase_add_test(c, wall_bounce);
-    tcase_add_loop_test(c, threads_bitwise_identical, 0, 2);
+    tcase_add_loop_test(c, threads_bitwise_identical, 0, 3);
     tcase_add_loop_test(c, checkpoint_resume_identical, 0, 2);
     tcase_add_loop_test(c, kernel_matches_plain_loop, 0, 4);
     tcase_add_loop_test(c, one_call_equals_single_steps, 0, 4);
