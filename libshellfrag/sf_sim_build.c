@@ -15,6 +15,10 @@ static int cmp_pair(const void *a, const void *b)
 void sf_sim_free(sf_sim_t *s)
 {
     if (!s) return;
+    if (s->team_sync) {
+        pthread_cond_destroy(&s->team_cv);
+        pthread_mutex_destroy(&s->team_mu);
+    }
     void *p[] = {s->node_arena, s->xpub, s->defer, s->fd, s->m, s->x0, s->dloss, s->xprev, s->row, s->sp, s->sg,
                  s->k0, s->eps_th, s->c, s->si, s->int_of, s->cand, s->broken, s->hinge_of, s->sp_tri,
                  s->tri, s->tri_sp, s->tri_on, s->tri_fv, s->tri_w, s->ntri_row, s->ntri, s->sp_on, s->hv, s->hs, s->hk, s->hth0, s->h_on, s->hcand, s->blk,
@@ -165,6 +169,13 @@ static int make_blocks(sf_sim_t *s)
     if (!s->blk || !s->claim || !s->flag || !s->defer) return SF_ENOMEM;
     for (int i = 0; i < 3 * s->nthreads; i++) atomic_init(&s->claim[i], 0);
     for (int t = 0; t < s->nthreads; t++) atomic_init(&s->flag[t].seq, 0);
+    atomic_init(&s->team_sleepers, 0);
+    if (pthread_mutex_init(&s->team_mu, NULL)) return SF_ENOMEM;
+    if (pthread_cond_init(&s->team_cv, NULL)) {
+        pthread_mutex_destroy(&s->team_mu);
+        return SF_ENOMEM;
+    }
+    s->team_sync = 1;
     return sf__sim_partition_equal(s);
 }
 

@@ -3,6 +3,7 @@
 #define SHELLFRAG_SF_SIM_INTERNAL_H
 #include <float.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdatomic.h>
 
 #include "shellfrag/sf_sim.h"
@@ -101,6 +102,12 @@ struct sf_sim {
      * (flag[t]: thread t finished it). team: the team's size while one runs, else 0. */
     sf__team_flag *flag; /* [nthreads] */
     int team, team_quit;
+    /* a thread that waited long sleeps on team_cv (counted in team_sleepers), which the
+     * flag's writer then wakes */
+    pthread_mutex_t team_mu;
+    pthread_cond_t team_cv;
+    atomic_int team_sleepers;
+    int team_sync; /* team_mu and team_cv are initialised */
     sf__step_plan plan; /* of the step the team is running */
 
     uint32_t n, ne, nt, nh;
