@@ -164,11 +164,11 @@ static int make_blocks(sf_sim_t *s)
     s->blk = aligned_alloc(64, sizeof *s->blk * (size_t)s->nblocks);
     if (s->blk) memset(s->blk, 0, sizeof *s->blk * (size_t)s->nblocks);
     s->claim = malloc(sizeof *s->claim * 3 * (size_t)s->nthreads);
-    s->flag = aligned_alloc(64, sizeof *s->flag * (size_t)s->nthreads);
+    s->flag = aligned_alloc(64, sizeof *s->flag * ((size_t)s->nthreads + 2));
     s->defer = calloc(s->n, 1);
     if (!s->blk || !s->claim || !s->flag || !s->defer) return SF_ENOMEM;
     for (int i = 0; i < 3 * s->nthreads; i++) atomic_init(&s->claim[i], 0);
-    for (int t = 0; t < s->nthreads; t++) atomic_init(&s->flag[t].seq, 0);
+    for (int t = 0; t < s->nthreads + 2; t++) atomic_init(&s->flag[t].seq, 0);
     atomic_init(&s->team_sleepers, 0);
     if (pthread_mutex_init(&s->team_mu, NULL)) return SF_ENOMEM;
     if (pthread_cond_init(&s->team_cv, NULL)) {

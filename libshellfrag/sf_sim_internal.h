@@ -100,7 +100,7 @@ struct sf_sim {
     /* the step team (sf_sim_step.c, team_steps): a parallel region over many steps in
      * which thread 0 runs the loop and starts each step's parallel part with flag[0]
      * (flag[t]: thread t finished it). team: the team's size while one runs, else 0. */
-    sf__team_flag *flag; /* [nthreads] */
+    sf__team_flag *flag; /* [nthreads + 2]: and the team barrier's (team_sync) */
     int team, team_quit;
     /* a thread that waited long sleeps on team_cv (counted in team_sleepers), which the
      * flag's writer then wakes */

@@ -489,33 +489,34 @@ static void serial_forces(sf_sim_t *s, int advanced)
     apply_breaks(s);
 }
 
-/* serial_forces inside a parallel region (every thread of the team calls it): with more
- * than one thread and pressure, hinges on one thread (their forces come first in every
- * f_n, as in serial_forces), the pressure passes over triangles and over the node blocks
- * shared out, the rest on one thread. */
-static void team_forces(sf_sim_t *s)
+static void team_sync(sf_sim_t *s);
+
+/* serial_forces inside a parallel region (every thread t of the team calls it): with
+ * more than one thread and pressure, hinges on one thread (their forces come first in
+ * every f_n, as in serial_forces), the pressure passes over triangles and over the node
+ * blocks shared out, the rest on one thread. */
+static void team_forces(sf_sim_t *s, int t)
 {
-    const int T = omp_get_num_threads();
+    const int T = s->team ? s->team : omp_get_num_threads();
     if (!(s->opt.p0 > 0) || T == 1 || !s->tri_fv) {
-#pragma omp single
-        serial_forces(s, 1);
+        if (t == 0) serial_forces(s, 1);
+        team_sync(s);
         return;
     }
-#pragma omp single
-    {
+    if (t == 0) {
         s->n_hcand = 0;
         if (s->nh) hinge_forces(s);
     }
-#pragma omp for schedule(static)
-    for (int c = 0; c < T; c++)
-        pressure_tris(s, (uint32_t)((uint64_t)s->nt * c / T), (uint32_t)((uint64_t)s->nt * (c + 1) / T));
-#pragma omp for schedule(static)
-    for (int b = 0; b < s->nblocks; b++) pressure_gather(s, s->blk[b].lo, s->blk[b].hi);
-#pragma omp single
-    {
+    team_sync(s);
+    pressure_tris(s, (uint32_t)((uint64_t)s->nt * t / T), (uint32_t)((uint64_t)s->nt * (t + 1) / T));
+    team_sync(s);
+    for (int b = t; b < s->nblocks; b += T) pressure_gather(s, s->blk[b].lo, s->blk[b].hi);
+    team_sync(s);
+    if (t == 0) {
         pressure_work(s);
         apply_breaks(s);
     }
+    team_sync(s);
 }
 
 /* predrift (with hkick only): also drift the nodes for the next step, see one_step. */
@@ -704,7 +705,7 @@ static void step_part(sf_sim_t *s, int t, const sf__step_plan *p)
     int k = 0, b;
     if (!p->drifted) { /* the same for every thread */
         while ((b = take_block(s, PHASE_DRIFT, t, &k)) >= 0) block_drift(s, b);
-#pragma omp barrier
+        team_sync(s);
     }
     /* every thread reads the same flags after the barrier: all skip, or none */
     if (any_diverged(s)) return;
@@ -715,8 +716,8 @@ static void step_part(sf_sim_t *s, int t, const sf__step_plan *p)
         if (T > 1) s->blk[b].busy += omp_get_wtime() - t0; /* for sf__sim_balance */
     }
     if (!p->fused) {
-#pragma omp barrier
-        team_forces(s);
+        team_sync(s);
+        team_forces(s, t);
         k = 0;
         while ((b = take_block(s, PHASE_KICK, t, &k)) >= 0) block_kick(s, b);
     }
@@ -768,6 +769,24 @@ static void team_post(sf_sim_t *s, sf__team_flag *f, unsigned v)
         pthread_mutex_lock(&s->team_mu);
         pthread_cond_broadcast(&s->team_cv);
         pthread_mutex_unlock(&s->team_mu);
+    }
+}
+
+/* A barrier of the threads running a step: the team's (flag[nthreads]: threads
+ * arrived, flag[nthreads + 1]: barriers passed), else OpenMP's. */
+static void team_sync(sf_sim_t *s)
+{
+    if (!s->team) {
+#pragma omp barrier
+        return;
+    }
+    sf__team_flag *arrived = &s->flag[s->nthreads], *passed = &s->flag[s->nthreads + 1];
+    const unsigned g = atomic_load_explicit(&passed->seq, memory_order_acquire);
+    if (atomic_fetch_add_explicit(&arrived->seq, 1, memory_order_acq_rel) + 1 == (unsigned)s->team) {
+        atomic_store_explicit(&arrived->seq, 0, memory_order_relaxed);
+        team_post(s, passed, g + 1);
+    } else {
+        team_wait(s, passed, g, 0, 0);
     }
 }
 

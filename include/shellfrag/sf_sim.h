@@ -228,8 +228,9 @@ SF_API SF_NODISCARD int sf_sim_step(sf_sim_t *sim, uint64_t n);
 SF_API SF_NODISCARD int sf_sim_run(sf_sim_t *sim);
 
 /** Ask a running sf_sim_step()/sf_sim_run() to return SF_ECANCELED after the current
- *  step. Atomic; callable from any thread or a signal handler. The flag is cleared when
- *  the call returns. @since 0.1.0 */
+ *  step or the one after it (a step that already drifted ahead is finished first), at
+ *  a state that continues exactly. Atomic; callable from any thread or a signal
+ *  handler. The flag is cleared when the call returns. @since 0.1.0 */
 SF_API void sf_sim_request_stop(sf_sim_t *sim);
 
 /** Progress callback every @p every steps (0 or NULL fn: none). The callback runs on
