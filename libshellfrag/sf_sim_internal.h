@@ -246,6 +246,11 @@ int sf__sim_have_avx2(void);
 int sf__sim_partition(sf_sim_t *s, const uint32_t *bnd);
 /* Equal spring counts per block. */
 int sf__sim_partition_equal(sf_sim_t *s);
+/* The step team (sf_sim_team.c): wait until flag f is v; set it to v (waking sleepers);
+ * a barrier of the s->team threads of the team. */
+void sf__team_wait(sf_sim_t *s, const sf__team_flag *f, unsigned v);
+void sf__team_post(sf_sim_t *s, sf__team_flag *f, unsigned v);
+void sf__team_sync(sf_sim_t *s);
 /* Called before each step: every SF__BALANCE_EVERY steps, move the boundaries toward
  * the speeds measured in the blocks' busy times. */
 void sf__sim_balance(sf_sim_t *s);

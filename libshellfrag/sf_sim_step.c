@@ -723,90 +723,37 @@ static void step_part(sf_sim_t *s, int t, const sf__step_plan *p)
     }
 }
 
-/* The step team: one parallel region over a run of steps (team_steps) instead of one a
- * step. libgomp's fork and join each wake the other threads with a futex system call,
- * about 2 us each on the VM this was tuned on (4.3 of a 2-thread step's 130 us at
- * N = 23,000), where a cache line moves between the cores in about 0.25 us. So thread 0
- * runs the steps and starts the parallel part of each by advancing flag[0]; the others
- * wait for that, do their part and advance their own flag, which thread 0 waits for.
- * A wait spins first (the steps' waits are a few microseconds), then sleeps on the
- * condition variable: a thread that only spun or yielded would, on a core shared with
- * another process, get the core only in its time slices (a 2-thread step took 1.3 ms
- * instead of 0.13 beside a compiler), where a sleeper is run as soon as it is woken.
- * The writer of a flag wakes the sleepers, if any (the seq_cst store and load pair
- * with the sleeper's count and check: either the writer sees the sleeper or the
- * sleeper sees the new value). The release/acquire pairs order everything written
- * before a flag. */
-#define SF__TEAM_SPINS 4096
-
-static int team_flag_is(const sf__team_flag *f, unsigned differs_from, unsigned equals, int eq)
-{
-    const unsigned v = atomic_load_explicit(&f->seq, memory_order_acquire);
-    return eq ? v == equals : v != differs_from;
-}
-
-/* Until flag f equals `equals` (eq) or differs from `differs_from` (!eq). */
-static void team_wait(sf_sim_t *s, const sf__team_flag *f, unsigned differs_from,
-                      unsigned equals, int eq)
-{
-    for (int spins = 0; spins < SF__TEAM_SPINS; spins++) {
-        if (team_flag_is(f, differs_from, equals, eq)) return;
-#if defined(__x86_64__) || defined(__i386__)
-        __builtin_ia32_pause();
-#endif
-    }
-    pthread_mutex_lock(&s->team_mu);
-    atomic_fetch_add(&s->team_sleepers, 1);
-    while (!team_flag_is(f, differs_from, equals, eq)) pthread_cond_wait(&s->team_cv, &s->team_mu);
-    atomic_fetch_sub(&s->team_sleepers, 1);
-    pthread_mutex_unlock(&s->team_mu);
-}
-
-static void team_post(sf_sim_t *s, sf__team_flag *f, unsigned v)
-{
-    atomic_store(&f->seq, v);
-    if (atomic_load(&s->team_sleepers)) {
-        pthread_mutex_lock(&s->team_mu);
-        pthread_cond_broadcast(&s->team_cv);
-        pthread_mutex_unlock(&s->team_mu);
-    }
-}
-
-/* A barrier of the threads running a step: the team's (flag[nthreads]: threads
- * arrived, flag[nthreads + 1]: barriers passed), else OpenMP's. */
+/* A barrier of the threads running a step: the step team's, else OpenMP's. */
 static void team_sync(sf_sim_t *s)
 {
-    if (!s->team) {
+    if (s->team) sf__team_sync(s);
+    else {
 #pragma omp barrier
-        return;
-    }
-    sf__team_flag *arrived = &s->flag[s->nthreads], *passed = &s->flag[s->nthreads + 1];
-    const unsigned g = atomic_load_explicit(&passed->seq, memory_order_acquire);
-    if (atomic_fetch_add_explicit(&arrived->seq, 1, memory_order_acq_rel) + 1 == (unsigned)s->team) {
-        atomic_store_explicit(&arrived->seq, 0, memory_order_relaxed);
-        team_post(s, passed, g + 1);
-    } else {
-        team_wait(s, passed, g, 0, 0);
     }
 }
 
+/* The step team (team_steps; its flags and barrier: sf_sim_team.c): one parallel region
+ * over a run of steps instead of one a step. Thread 0 runs the steps and starts the
+ * parallel part of each by advancing flag[0]; the others wait for that, do their part
+ * and advance their own flag, which thread 0 waits for. */
 static void team_step(sf_sim_t *s, const sf__step_plan *p)
 {
     s->plan = *p;
     const unsigned g = atomic_load_explicit(&s->flag[0].seq, memory_order_relaxed) + 1;
-    team_post(s, &s->flag[0], g);
+    sf__team_post(s, &s->flag[0], g);
     step_part(s, 0, p);
-    for (int t = 1; t < s->team; t++) team_wait(s, &s->flag[t], 0, g, 1);
+    for (int t = 1; t < s->team; t++) sf__team_wait(s, &s->flag[t], g);
 }
 
+/* Thread t of the team: each advance of flag[0] by one is a step to do its part of, or
+ * the end of the run of steps (team_quit). */
 static void team_worker(sf_sim_t *s, int t, unsigned seen)
 {
     for (;;) {
-        team_wait(s, &s->flag[0], seen, 0, 0);
-        seen = atomic_load_explicit(&s->flag[0].seq, memory_order_acquire);
+        sf__team_wait(s, &s->flag[0], ++seen);
         if (s->team_quit) return;
         step_part(s, t, &s->plan);
-        team_post(s, &s->flag[t], seen);
+        sf__team_post(s, &s->flag[t], seen);
     }
 }
 
@@ -836,7 +783,7 @@ static int team_steps(sf_sim_t *s, uint64_t *k, uint64_t n, int run)
             }
             s->team = 0;
             s->team_quit = 1;
-            team_post(s, &s->flag[0], atomic_load_explicit(&s->flag[0].seq, memory_order_relaxed) + 1);
+            sf__team_post(s, &s->flag[0], atomic_load_explicit(&s->flag[0].seq, memory_order_relaxed) + 1);
         } else {
             team_worker(s, t, seen);
         }
