@@ -497,7 +497,7 @@ static void team_sync(sf_sim_t *s);
  * blocks shared out, the rest on one thread. */
 static void team_forces(sf_sim_t *s, int t)
 {
-    const int T = s->team ? s->team : omp_get_num_threads();
+    const int T = omp_get_num_threads(); /* the team's size, also in the step team */
     if (!(s->opt.p0 > 0) || T == 1 || !s->tri_fv) {
         if (t == 0) serial_forces(s, 1);
         team_sync(s);

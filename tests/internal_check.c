@@ -206,6 +206,26 @@ START_TEST(balance_follows_speeds)
 }
 END_TEST
 
+/* A break log that could not grow (s->oom, set where an allocation failed) ends the
+ * steps at the next one that did not drift ahead, also in a long undamped call whose
+ * steps all drift ahead: the call fails after one more step (1 and 2 threads), and the
+ * state goes on. */
+START_TEST(full_break_log_stops_within_a_step)
+{
+    sf_mesh_t *m = mesh_n(1500, 47);
+    sf_sim_t *s = sim_n(m, 1 + (uint32_t)_i, 0.0);
+    ck_assert_int_eq(sf_sim_step(s, 10), SF_OK);
+    s->oom = 1;
+    ck_assert_int_eq(sf_sim_step(s, 100), SF_ENOMEM);
+    ck_assert_uint_eq(sf_sim_steps(s), 11);
+    ck_assert_ptr_nonnull(strstr(sf_sim_errmsg(s), "break log"));
+    ck_assert_int_eq(sf_sim_step(s, 10), SF_OK);
+    ck_assert_uint_eq(sf_sim_steps(s), 21);
+    sf_sim_free(s);
+    sf_mesh_free(m);
+}
+END_TEST
+
 int main(void)
 {
     Suite *su = suite_create("internal");
@@ -216,6 +236,7 @@ int main(void)
     tcase_add_test(c, team_of_one_same_bits);
     tcase_add_loop_test(c, prefetch_same_bits, 0, 8);
     tcase_add_loop_test(c, kernels_same_bits, 0, 4);
+    tcase_add_loop_test(c, full_break_log_stops_within_a_step, 0, 2);
     suite_add_tcase(su, c);
     SRunner *r = srunner_create(su);
     srunner_run_all(r, CK_NORMAL);
