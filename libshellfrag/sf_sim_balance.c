@@ -13,24 +13,14 @@
  * thread, and every SF__BALANCE_EVERY steps the boundaries move toward spring counts
  * proportional to the measured speed of each block's thread. Any partition gives the
  * same sums (sf_sim_step.c), so results do not depend on it. With each partition comes
- * the list of the other blocks' nodes each block reads, which its thread prefetches at
- * the start of its force loop.
+ * the layout of the ghost slots (sf_sim_ghost.c: the undamped AVX2 kernels read the
+ * other blocks' nodes from packed copies) or, without ghosts, the list of the other
+ * blocks' nodes each block reads; its thread prefetches them at the start of its force
+ * loop.
  */
 #include <stdlib.h>
 
 #include "sf_sim_internal.h"
-
-/* Block of node i under the node bounds bnd[0 .. nb] (bnd[0] = 0, bnd[nb] = n). */
-static int block_of(const uint32_t *bnd, int nb, uint32_t i)
-{
-    int lo = 0, hi = nb - 1;
-    while (lo < hi) {
-        const int mid = (lo + hi + 1) / 2;
-        if (i >= bnd[mid]) lo = mid;
-        else hi = mid - 1;
-    }
-    return lo;
-}
 
 /* Grow *a to hold `need` entries (at least one); SF_ENOMEM leaves it as it was. */
 static int reserve(uint32_t **a, size_t *cap, size_t need)
@@ -66,9 +56,15 @@ int sf__sim_partition(sf_sim_t *s, const uint32_t *bnd)
     size_t total = 0, total_rem = 0;
     for (int b = 0; b < nb; b++)
         for (uint32_t q = s->row[bnd[b]]; q < s->row[bnd[b + 1]]; q++)
-            if (s->sp[q].j >= bnd[b + 1]) { cnt[block_of(bnd, nb, s->sp[q].j)]++; total++; }
-    /* at most one remote node per cross spring and end */
-    if (reserve(&s->in_sp, &s->cap_in_sp, total) || reserve(&s->rem, &s->cap_rem, 2 * total)) {
+            if (s->sp[q].j >= bnd[b + 1]) { cnt[sf__block_of(bnd, nb, s->sp[q].j)]++; total++; }
+    /* at most one remote node per cross spring and end; with ghosts, the slots must fit */
+    uint64_t *keys = NULL;
+    uint32_t nk = 0;
+    if ((s->ghosts && (sf__sim_ghost_keys(s, bnd, &keys, &nk) || nk > s->gcap ||
+                       reserve(&s->in_g, &s->cap_in_g, total))) ||
+        reserve(&s->in_sp, &s->cap_in_sp, total) ||
+        (!s->ghosts && reserve(&s->rem, &s->cap_rem, 2 * total))) {
+        free(keys);
         free(cnt);
         return SF_ENOMEM; /* the old partition stays valid */
     }
@@ -84,15 +80,17 @@ int sf__sim_partition(sf_sim_t *s, const uint32_t *bnd)
     for (int b = 0; b < nb; b++)
         for (uint32_t q = s->row[bnd[b]]; q < s->row[bnd[b + 1]]; q++)
             if (s->sp[q].j >= bnd[b + 1]) {
-                sf__block *B = s->blk + block_of(bnd, nb, s->sp[q].j);
+                sf__block *B = s->blk + sf__block_of(bnd, nb, s->sp[q].j);
                 s->in_sp[B->in_hi++] = q;
             }
     for (int b = 0; b < nb; b++) {
         sf__block *B = s->blk + b;
         B->rem_lo = (uint32_t)total_rem;
-        total_rem += remote_nodes(s, B, s->rem + total_rem);
+        if (!s->ghosts) total_rem += remote_nodes(s, B, s->rem + total_rem);
         B->rem_hi = (uint32_t)total_rem;
     }
+    if (s->ghosts) sf__sim_ghost_apply(s, keys, nk);
+    free(keys);
     free(cnt);
     return SF_OK;
 }
@@ -109,14 +107,19 @@ static uint32_t node_at_spring(const sf_sim_t *s, uint64_t target)
     return lo;
 }
 
-int sf__sim_partition_equal(sf_sim_t *s)
+void sf__sim_equal_bounds(const sf_sim_t *s, uint32_t *bnd)
 {
     const int nb = s->nblocks;
-    uint32_t *bnd = malloc(sizeof *bnd * ((size_t)nb + 1));
-    if (!bnd) return SF_ENOMEM;
     bnd[0] = 0;
     for (int b = 1; b < nb; b++) bnd[b] = node_at_spring(s, (uint64_t)s->ne * (uint64_t)b / (uint64_t)nb);
     bnd[nb] = s->n;
+}
+
+int sf__sim_partition_equal(sf_sim_t *s)
+{
+    uint32_t *bnd = malloc(sizeof *bnd * ((size_t)s->nblocks + 1));
+    if (!bnd) return SF_ENOMEM;
+    sf__sim_equal_bounds(s, bnd);
     int rc = sf__sim_partition(s, bnd);
     free(bnd);
     return rc;
@@ -156,7 +159,8 @@ void sf__sim_balance(sf_sim_t *s)
         }
         for (int b = nb - 1; b > 0 && bnd[b] >= bnd[b + 1]; b--) bnd[b] = bnd[b + 1] - 1;
     }
-    if (moved) (void)sf__sim_partition(s, bnd); /* out of memory: the old one stays */
+    /* out of memory (or of ghost slots): the old one stays */
+    if (moved) (void)sf__sim_partition(s, bnd);
     for (int b = 0; b < nb; b++) s->blk[b].busy = 0;
     free(bnd);
     free(speed);

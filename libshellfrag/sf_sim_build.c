@@ -22,7 +22,7 @@ void sf_sim_free(sf_sim_t *s)
     void *p[] = {s->node_arena, s->xpub, s->defer, s->fd, s->m, s->x0, s->dloss, s->xprev, s->row, s->sp, s->sg,
                  s->k0, s->eps_th, s->c, s->si, s->int_of, s->cand, s->broken, s->hinge_of, s->sp_tri,
                  s->tri, s->tri_sp, s->tri_on, s->tri_fv, s->tri_w, s->ntri_row, s->ntri, s->sp_on, s->hv, s->hs, s->hk, s->hth0, s->h_on, s->hcand, s->blk,
-                 s->in_sp, s->rem, s->claim, s->flag, s->log, s->fresh_sp, s->fresh_h, s->out_dir, s->pvd_times, s->pvd_steps};
+                 s->in_sp, s->rem, s->ex, s->in_g, s->claim, s->flag, s->log, s->fresh_sp, s->fresh_h, s->out_dir, s->pvd_times, s->pvd_steps};
     for (size_t i = 0; i < sizeof p / sizeof p[0]; i++) free(p[i]);
     free(s);
 }
@@ -179,14 +179,46 @@ static int make_blocks(sf_sim_t *s)
     return sf__sim_partition_equal(s);
 }
 
+/* Ghosts (sf_sim_ghost.c) with threads and the undamped AVX2 kernels: the slots for
+ * the equal partition's and half as many again (the boundaries move with the cores'
+ * speeds; a partition that needs more is not taken, sf__sim_balance), and 4 (n + gcap)
+ * must fit the kernels' 32-bit indices. */
+static int ghost_capacity(sf_sim_t *s)
+{
+    s->ghosts = s->simd && s->nthreads > 1 && !s->c;
+    if (!s->ghosts) return SF_OK;
+    s->nblocks = s->nthreads;
+    uint32_t *bnd = malloc(sizeof *bnd * ((size_t)s->nblocks + 1));
+    uint64_t *keys = NULL;
+    uint32_t nk = 0;
+    int rc = bnd ? SF_OK : SF_ENOMEM;
+    if (rc == SF_OK) {
+        sf__sim_equal_bounds(s, bnd);
+        rc = sf__sim_ghost_keys(s, bnd, &keys, &nk);
+    }
+    free(bnd);
+    free(keys);
+    if (rc) return rc;
+    const uint64_t cap = (uint64_t)nk + nk / 2 + 64u * (uint64_t)s->nblocks;
+    if ((uint64_t)s->n + cap >= (1u << 30)) {
+        s->ghosts = 0;
+        return SF_OK;
+    }
+    s->gcap = (uint32_t)cap;
+    s->ex = malloc(sizeof *s->ex * s->gcap);
+    return s->ex ? SF_OK : SF_ENOMEM;
+}
+
 /* The arrays the step streams through (x, xn, v, f, inv_m) in one allocation, each
  * starting at a different offset within a 4 KiB page. Separately allocated large
  * arrays all start at the same page offset, so x[i], v[i] and f[i] share their low 12
  * address bits and loads can wait behind unrelated stores ("4K aliasing"). x, xn and f
- * are 32-byte aligned for the SIMD kernel. xn is x itself with one thread (s->xn). */
+ * are 32-byte aligned for the SIMD kernel. xn is x itself with one thread (s->xn). x,
+ * xn and f have s->gcap ghost slots after the n nodes (sf_sim_ghost.c). */
 static int node_arena(sf_sim_t *s)
 {
-    const size_t n = s->n, len[5] = {4 * n, s->nthreads > 1 ? 4 * n : 0, 3 * n, 4 * n, n};
+    const size_t n = s->n, g = s->gcap;
+    const size_t len[5] = {4 * (n + g), s->nthreads > 1 ? 4 * (n + g) : 0, 3 * n, 4 * (n + g), n};
     size_t off[5], total = 0;
     for (int a = 0; a < 5; a++) {
         total = (total + 4095) / 4096 * 4096 + (size_t)a * 832; /* 832 = 13 * 64 */
@@ -220,7 +252,6 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
     const uint32_t n = net->n, ne = net->ne, nt = net->nt;
     s->n = n; s->ne = ne; s->nt = nt;
     s->nthreads = thread_count(s);
-    if (node_arena(s)) goto nomem;
     ALLOC(s->xpub, 3 * (size_t)n); ALLOC(s->x0, 3 * (size_t)n); ALLOC(s->m, n);
     ALLOC(s->row, (size_t)n + 1); ALLOC(s->sp, ne);
     s->sg = aligned_alloc(64, sizeof *s->sg * SF__SGROUPS(ne));
@@ -231,8 +262,7 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
     ALLOC(key, ne);
     memcpy(s->xpub, net->x, sizeof *s->x * 3 * n);
     memcpy(s->x0, net->x, sizeof *s->x * 3 * n);
-    sf__sim_unpublish(s);
-    for (uint32_t i = 0; i < n; i++) { s->m[i] = net->m[i]; s->inv_m[i] = 1.0 / net->m[i]; }
+    for (uint32_t i = 0; i < n; i++) s->m[i] = net->m[i];
     /* row order: sort (min, max, ext) keys; the ext index rides in a side array */
     for (uint32_t e = 0; e < ne; e++) {
         uint32_t a = net->springs[2 * e], b = net->springs[2 * e + 1];
@@ -273,6 +303,12 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
     key = NULL;
     for (uint32_t q = 0; q < ne; q++) s->row[s->si[q] + 1]++;
     for (uint32_t i = 0; i < n; i++) s->row[i + 1] += s->row[i];
+    /* the node arrays, sized by the ghost slots, which depend on the rows */
+    s->simd = sf__sim_have_avx2() && n < (1u << 30); /* 4 j fits 32 bits */
+    if (opt->zeta > 0) ALLOC(s->c, ne);
+    if (ghost_capacity(s) || node_arena(s)) goto nomem;
+    sf__sim_unpublish(s);
+    for (uint32_t i = 0; i < n; i++) s->inv_m[i] = 1.0 / net->m[i];
     for (uint32_t q = 0; q < ne; q++)
         if (!(SF_SL0(s, q) > 0)) {
             rc = sf__fail(NULL, SF_EINVAL, "spring %u: rest length %g, need > 0", s->sp[q].ext,
@@ -280,7 +316,6 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
             goto fail;
         }
     if (opt->zeta > 0) {
-        ALLOC(s->c, ne);
         for (uint32_t q = 0; q < ne; q++) {
             double mi = s->m[s->si[q]], mj = s->m[s->sp[q].j];
             s->c[q] = opt->zeta * 2.0 * sqrt(SF_SK(s, q) * mi * mj / (mi + mj));
@@ -377,7 +412,6 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
     }
     s->z_wall = opt->wall ? s->z_wall - opt->wall_gap : -INFINITY;
     s->fused_ok = !s->nh && !(opt->p0 > 0);
-    s->simd = sf__sim_have_avx2() && n < (1u << 30); /* 4 j fits 32 bits */
     s->prefetch = n >= SF__PREFETCH_ALL_NODES ? 2 : n >= SF__PREFETCH_NODES;
     s->t_last_break = 0;
     sf__sim_springs_changed(s);

@@ -32,7 +32,8 @@ typedef struct sf__spring {
 typedef struct sf__sgroup {
     uint32_t e4[8]; /* 4 i, 4 j of each spring: x_i and f_i are at byte 8 * (4 i), an
                        address the loads compute themselves (AVX2 kernels only: wraps
-                       from 2^30 nodes on, where they are not used) */
+                       from 2^30 nodes on, where they are not used); with ghosts, j of a
+                       cross spring is its ghost slot n + g (sf_sim_ghost.c) */
     double k[4];    /* stiffness, 0 once broken */
     double l0[4];   /* rest length */
     double lc[4];   /* l0 (1 + eps_threshold): breaks when l > lcrit; +inf once broken */
@@ -66,7 +67,9 @@ typedef struct sf__break {
  * the VM this was tuned on, where a barrier costs 1.6 us). */
 typedef struct sf__block {
     _Alignas(64) uint32_t lo, hi, in_lo, in_hi;
-    uint32_t rem_lo, rem_hi; /* its other-block nodes in s->rem */
+    uint32_t rem_lo, rem_hi; /* its other-block nodes in s->rem (without ghosts) */
+    uint32_t g_lo, g_hi;     /* its ghost slots (s->ghosts, sf_sim_ghost.c): n + g_lo .. */
+    uint32_t ex_lo, ex_hi;   /* the exports of its nodes to other blocks' ghosts, s->ex */
     uint32_t n_cand;
     uint32_t diverged; /* the last drift left a node non-finite or beyond x_limit */
     uint32_t pre_bad;  /* the same for the drifts done inside the force loop */
@@ -120,7 +123,8 @@ struct sf_sim {
      * more, a second buffer (swapped with x after the step), so that the boundary nodes
      * move while the other threads still read their current positions. xpub is the
      * caller's [n][3] copy of x (sf_sim_positions), published whenever control returns
-     * to the caller (sf__sim_publish). */
+     * to the caller (sf__sim_publish). x, xn and f have gcap ghost slots after the n
+     * nodes (sf_sim_ghost.c). */
     double *x, *xn, *xpub, *v, *f, *m, *inv_m, *x0, *dloss, *xprev;
     void *node_arena;  /* the allocation holding x, xn, v, f, inv_m (node_arena()) */
     /* [n] 1: an endpoint of a break candidate of this step, which the force loop must
@@ -175,6 +179,15 @@ struct sf_sim {
      * outgoing and incoming cross springs), prefetched at the start of its force loop */
     uint32_t *rem;
     size_t cap_rem;
+    /* ghosts (sf_sim_ghost.c): with ghosts set, the gcap slots after the n nodes of x, xn
+     * and f hold copies of the nodes each block reads from other blocks (ng in use);
+     * ex [gcap]: the exports (node << 32 | n + slot), sorted; in_g [cap_in_g]: the slot
+     * (4 (n + slot)) of the near end of each incoming spring of in_sp */
+    int ghosts;
+    uint32_t gcap, ng;
+    uint64_t *ex;
+    uint32_t *in_g;
+    size_t cap_in_g;
 
     /* state */
     double t, dt, dt_limit, omega_b, radius, z_wall, kwall, t_last_break;
@@ -246,6 +259,28 @@ int sf__sim_have_avx2(void);
 int sf__sim_partition(sf_sim_t *s, const uint32_t *bnd);
 /* Equal spring counts per block. */
 int sf__sim_partition_equal(sf_sim_t *s);
+/* Node bounds of equal spring counts per block (bnd[0 .. nblocks]). */
+void sf__sim_equal_bounds(const sf_sim_t *s, uint32_t *bnd);
+/* Block of node i under the node bounds bnd[0 .. nb] (bnd[0] = 0, bnd[nb] = n). */
+static inline int sf__block_of(const uint32_t *bnd, int nb, uint32_t i)
+{
+    int lo = 0, hi = nb - 1;
+    while (lo < hi) {
+        const int mid = (lo + hi + 1) / 2;
+        if (i >= bnd[mid]) lo = mid;
+        else hi = mid - 1;
+    }
+    return lo;
+}
+/* Ghosts (sf_sim_ghost.c). The sorted (block << 32 | node) pairs of the other-block
+ * nodes each block of the partition bnd reads (*keys malloc'ed, *nk of them); their
+ * layout on the current partition (made from the same bnd; the slots filled from x); a block's exports into the
+ * positions x (x or xn), one node's, all. */
+int sf__sim_ghost_keys(const sf_sim_t *s, const uint32_t *bnd, uint64_t **keys, uint32_t *nk);
+void sf__sim_ghost_apply(sf_sim_t *s, const uint64_t *keys, uint32_t nk);
+void sf__sim_ghost_export(const sf_sim_t *s, const sf__block *B, double *x);
+void sf__sim_ghost_export_node(const sf_sim_t *s, uint32_t i, double *x);
+void sf__sim_ghost_export_all(const sf_sim_t *s, double *x);
 /* The step team (sf_sim_team.c): wait until flag f is v; set it to v (waking sleepers);
  * a barrier of the s->team threads of the team. */
 void sf__team_wait(sf_sim_t *s, const sf__team_flag *f, unsigned v);

@@ -50,8 +50,10 @@ int sf__sim_have_avx2(void)
 #define AVX2 __attribute__((target("avx2"), always_inline)) static inline
 
 /* f_a += gd; f_j -= gd unless j is another block's node (its owner adds it). In the
- * last block (hi = n, the only block with one thread) every j is its own: the kernels
- * are compiled a second time with last = 1, without the test.
+ * last block (hi = n, the only block with one thread) every j is its own, and with
+ * ghosts (sf_sim_ghost.c: the undamped kernels with threads) every j is its own or its
+ * ghost slot, whose f is scratch: the kernels are compiled a second time with last = 1,
+ * without the test.
  * In assembly, so that each update addresses f_n as (f, 4 n, 8), the form the x loads
  * use: from intrinsics GCC 12 computed every address into a register of its own (a lea
  * and an add, 4 of ~35 instructions per spring) and then ran short of registers. The
@@ -285,8 +287,8 @@ AVX2 void group4(sf_sim_t *s, const sf__kern *K, const sf__sgroup *G, uint32_t q
 AVX2 void single(sf_sim_t *s, uint32_t q, uint32_t hi, uint32_t *cand, uint32_t *nc,
                  int predrift, const int last)
 {
-    const uint32_t a = s->si[q], j = s->sp[q].j;
-    const __m256d d = _mm256_sub_pd(_mm256_load_pd(SF_X(s, j)), _mm256_load_pd(SF_X(s, a)));
+    const uint32_t a4 = s->sg[q >> 2].e4[2 * (q & 3)], j4 = s->sg[q >> 2].e4[2 * (q & 3) + 1];
+    const __m256d d = _mm256_sub_pd(_mm256_load_pd(SF_AT4(s->x, j4)), _mm256_load_pd(SF_AT4(s->x, a4)));
     const __m128d lo2 = _mm256_castpd256_pd128(d), hi2 = _mm256_extractf128_pd(d, 1);
     const double ddx = _mm_cvtsd_f64(lo2), ddy = _mm_cvtsd_f64(_mm_unpackhi_pd(lo2, lo2));
     const double ddz = _mm_cvtsd_f64(hi2);
@@ -294,9 +296,9 @@ AVX2 void single(sf_sim_t *s, uint32_t q, uint32_t hi, uint32_t *cand, uint32_t 
     const double g = SF_SK(s, q) * (r - SF_SL0(s, q)) / r;
     if (__builtin_expect(r > SF_SLC(s, q), 0)) {
         cand[(*nc)++] = q;
-        if (predrift) sf__sim_defer_pair(s->defer, a, j, hi);
+        if (predrift) sf__sim_defer_pair(s->defer, s->si[q], s->sp[q].j, hi);
     }
-    add_pair(s->f, 4 * a, 4 * j, 4 * hi, _mm256_mul_pd(_mm256_set1_pd(g), d), last);
+    add_pair(s->f, a4, j4, 4 * hi, _mm256_mul_pd(_mm256_set1_pd(g), d), last);
 }
 
 /* The springs q .. qend of a block (rows, rows_damped): one at a time (one) up to the
@@ -336,12 +338,14 @@ __attribute__((target("avx2"))) uint32_t sf__sim_rows_avx2(sf_sim_t *s, sf__bloc
                                                           uint32_t *cand, double hkick,
                                                           int predrift)
 {
-    return B->hi == s->n ? rows(s, B, cand, hkick, predrift, 1)
-                         : rows(s, B, cand, hkick, predrift, 0);
+    /* with ghosts every far end j is the block's own node or its ghost slot */
+    return B->hi == s->n || s->ghosts ? rows(s, B, cand, hkick, predrift, 1)
+                                      : rows(s, B, cand, hkick, predrift, 0);
 }
 
 /* Incoming springs (from lower blocks) four at a time: their ends and parameters come
- * through the list in_sp (scalar loads), the lanes do the operations of group4, and
+ * through the list in_sp (scalar loads; the near ends i from their ghost slots in_g,
+ * sf_sim_ghost.c), the lanes do the operations of group4, and
  * each adds only the reaction -g d to its node j, in list (= spring) order. About 700
  * of the 69,000 springs at N = 23,000 with two threads, but scalar they cost ~6% of a
  * thread's step (a scalar sqrt and divide each). */
@@ -350,17 +354,16 @@ __attribute__((target("avx2"))) uint32_t sf__sim_incoming_avx2(sf_sim_t *s, cons
 {
     const double *restrict x = s->x;
     double *f = s->f;
-    const uint32_t *restrict in = s->in_sp;
+    const uint32_t *restrict in = s->in_sp, *restrict ig = s->in_g;
     const sf__sgroup *restrict sg = s->sg;
+    const sf__spring *restrict sp = s->sp;
     uint32_t p = B->in_lo;
     for (; p + 4 <= B->in_hi; p += 4) {
         const uint32_t q0 = in[p], q1 = in[p + 1], q2 = in[p + 2], q3 = in[p + 3];
-#define SF_E(q, k) sg[(q) >> 2].e4[2 * ((q) & 3) + (k)] /* k = 0: 4 i, 1: 4 j */
-        const uint32_t j0 = SF_E(q0, 1), j1 = SF_E(q1, 1), j2 = SF_E(q2, 1), j3 = SF_E(q3, 1);
-#define SF_D(q, j) _mm256_sub_pd(_mm256_load_pd(SF_AT4(x, j)), _mm256_load_pd(SF_AT4(x, SF_E(q, 0))))
-        const __m256d d0 = SF_D(q0, j0), d1 = SF_D(q1, j1), d2 = SF_D(q2, j2), d3 = SF_D(q3, j3);
+        const uint32_t j0 = 4 * sp[q0].j, j1 = 4 * sp[q1].j, j2 = 4 * sp[q2].j, j3 = 4 * sp[q3].j;
+#define SF_D(k, j) _mm256_sub_pd(_mm256_load_pd(SF_AT4(x, j)), _mm256_load_pd(SF_AT4(x, ig[p + k])))
+        const __m256d d0 = SF_D(0, j0), d1 = SF_D(1, j1), d2 = SF_D(2, j2), d3 = SF_D(3, j3);
 #undef SF_D
-#undef SF_E
 #define SF_P(a) _mm256_set_pd(sg[q3 >> 2].a[q3 & 3], sg[q2 >> 2].a[q2 & 3], \
                               sg[q1 >> 2].a[q1 & 3], sg[q0 >> 2].a[q0 & 3])
         int brk;

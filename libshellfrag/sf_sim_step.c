@@ -95,9 +95,10 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
     if (fd)
         for (uint32_t i = lo; i < hi; i++) fd[4 * i] = fd[4 * i + 1] = fd[4 * i + 2] = 0.0;
     /* springs from lower blocks, in spring order: only the reaction on our node j (the
-     * AVX2 kernel does four at a time, the undamped ones; p is where it stopped) */
+     * AVX2 kernel does four at a time, reading the near ends' ghosts: undamped, with
+     * ghosts; p is where it stopped) */
     uint32_t p = B->in_lo;
-    if (s->simd && !damped) p = sf__sim_incoming_avx2(s, B, predrift);
+    if (s->ghosts) p = sf__sim_incoming_avx2(s, B, predrift);
     for (; p < B->in_hi; p++) {
         const uint32_t q = s->in_sp[p], i = s->si[q], j = sp[q].j;
         const double dx = x[4 * j] - x[4 * i], dy = x[4 * j + 1] - x[4 * i + 1],
@@ -523,9 +524,11 @@ static void team_forces(sf_sim_t *s, int t)
 static void block_forces(sf_sim_t *s, int b, double hkick, int predrift)
 {
     sf__block *B = s->blk + b;
-    /* the other blocks' nodes it reads, all their cache misses at once: the first are
-     * needed right away (incoming springs), the others at the block's end */
+    /* the other blocks' nodes it reads (in place, or their ghosts: two a cache line),
+     * all their cache misses at once: the first are needed right away (incoming
+     * springs), the others at the block's end */
     for (uint32_t p = B->rem_lo; p < B->rem_hi; p++) __builtin_prefetch(SF_X(s, s->rem[p]), 0, 3);
+    for (uint32_t g = B->g_lo; g < B->g_hi; g += 2) __builtin_prefetch(SF_X(s, s->n + g), 0, 3);
     if (s->c && hkick != 0.0 && predrift) B->n_cand = block_springs(s, B, 1, hkick, 1);
     else if (s->c && hkick != 0.0) B->n_cand = block_springs(s, B, 1, hkick, 0);
     else if (s->c) B->n_cand = block_springs(s, B, 1, 0.0, 0);
@@ -533,6 +536,9 @@ static void block_forces(sf_sim_t *s, int b, double hkick, int predrift)
     else if (hkick != 0.0) B->n_cand = block_springs(s, B, 0, hkick, 0);
     else B->n_cand = block_springs(s, B, 0, 0.0, 0);
     if (s->opt.gamma > 0 || s->kwall > 0) block_node_forces(s, B);
+    /* the drift ahead is done (but for deferred nodes: finish_predrift): the copies of
+     * this block's boundary nodes for the others' next step */
+    if (s->ghosts && hkick != 0.0 && predrift) sf__sim_ghost_export(s, B, s->xn);
 }
 
 /* The phases of a step whose blocks the threads share out (take_block). */
@@ -566,6 +572,7 @@ static int take_block(sf_sim_t *s, int phase, int t, int *k)
 void sf__sim_compute_forces(sf_sim_t *s, int advanced)
 {
     memset(s->f, 0, sizeof *s->f * 4 * (size_t)s->n); /* no drift used it up */
+    if (s->ghosts) sf__sim_ghost_export_all(s, s->x); /* x may be new (set, load) */
     reset_claims(s);
 #pragma omp parallel num_threads(s->nthreads) if (s->nthreads > 1)
     {
@@ -610,6 +617,7 @@ static void block_drift(sf_sim_t *s, int b)
         }
     }
     B->diverged = (uint32_t)bad;
+    if (s->ghosts) sf__sim_ghost_export(s, B, x); /* for the force loops after the barrier */
 }
 
 /* The first half kick and drift of a node the force loop did not drift ahead (a break
@@ -630,6 +638,7 @@ static int drift_deferred(sf_sim_t *s, uint32_t i)
                                  s->x_limit);
     }
     fi[0] = fi[1] = fi[2] = 0.0;
+    if (s->ghosts) sf__sim_ghost_export_node(s, i, s->xn);
     return bad;
 }
 

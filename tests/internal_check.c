@@ -1,6 +1,6 @@
 /*
  * Check suite for library internals that the public API cannot reach: the thread-block
- * partition (sf_sim_balance.c), the sharing out of blocks (sf_sim_step.c), the kernels
+ * partition (sf_sim_balance.c) and its ghost slots (sf_sim_ghost.c), the sharing out of blocks (sf_sim_step.c), the kernels
  * against each other and their prefetches (sf_sim_kernel_avx2.c). Linked against the static library, whose hidden
  * symbols an executable can still link to. Run by `make check-c`.
  */
@@ -61,6 +61,7 @@ static void assert_partition_consistent(const sf_sim_t *s)
                 ck_assert_uint_eq(s->in_sp[k++], q);
             }
         ck_assert_uint_eq(B->in_hi, k);
+        if (s->ghosts) continue; /* assert_ghosts_consistent */
         for (uint32_t p = B->rem_lo; p < B->rem_hi; p++)
             ck_assert(s->rem[p] < B->lo || s->rem[p] >= B->hi);
         for (uint32_t q = 0; q < s->ne; q++) {
@@ -69,6 +70,49 @@ static void assert_partition_consistent(const sf_sim_t *s)
             if (j >= B->lo && j < B->hi && i < B->lo) ck_assert(listed(s, B->rem_lo, B->rem_hi, i));
         }
     }
+}
+
+/* Ghost slot n + g of block B holds node i: g is B's, one export copies i there, and
+ * the slot's position is i's, bit for bit. */
+static void assert_ghost_of(const sf_sim_t *s, const sf__block *B, uint32_t g4, uint32_t i)
+{
+    ck_assert_uint_eq(g4 % 4, 0);
+    const uint32_t g = g4 / 4 - s->n;
+    ck_assert_uint_ge(g, B->g_lo);
+    ck_assert_uint_lt(g, B->g_hi);
+    uint32_t copies = 0;
+    for (uint32_t p = 0; p < s->ng; p++) copies += s->ex[p] == ((uint64_t)i << 32 | (s->n + g));
+    ck_assert_uint_eq(copies, 1);
+    ck_assert(memcmp(SF_X(s, s->n + g), SF_X(s, i), 32) == 0);
+}
+
+/* With ghosts (sf_sim_ghost.c): every block reads its own nodes and its ghosts only,
+ * each ghost holds the current position of the node it copies, each block's exports
+ * are its own nodes', and the slots are used once each. */
+static void assert_ghosts_consistent(const sf_sim_t *s)
+{
+    ck_assert(s->ghosts);
+    uint32_t used = 0;
+    for (int b = 0; b < s->nblocks; b++) {
+        const sf__block *B = s->blk + b;
+        ck_assert_uint_eq(B->g_lo, used);
+        used = B->g_hi;
+        for (uint32_t q = s->row[B->lo]; q < s->row[B->hi]; q++) {
+            const uint32_t j = s->sp[q].j, j4 = s->sg[q >> 2].e4[2 * (q & 3) + 1];
+            ck_assert_uint_eq(s->sg[q >> 2].e4[2 * (q & 3)], 4 * s->si[q]);
+            if (j < B->hi) ck_assert_uint_eq(j4, 4 * j);
+            else assert_ghost_of(s, B, j4, j);
+        }
+        for (uint32_t p = B->in_lo; p < B->in_hi; p++) assert_ghost_of(s, B, s->in_g[p], s->si[s->in_sp[p]]);
+        for (uint32_t p = B->ex_lo; p < B->ex_hi; p++) {
+            const uint32_t i = (uint32_t)(s->ex[p] >> 32);
+            ck_assert(i >= B->lo && i < B->hi);
+        }
+        if (b > 0) ck_assert_uint_eq(B->ex_lo, s->blk[b - 1].ex_hi);
+    }
+    ck_assert_uint_eq(used, s->ng);
+    ck_assert_uint_le(s->ng, s->gcap);
+    ck_assert_uint_eq(s->blk[s->nblocks - 1].ex_hi, s->ng);
 }
 
 /* Both runs broke springs, the same ones, and ended at the same positions; frees them. */
@@ -97,6 +141,7 @@ START_TEST(any_partition_same_bits)
     for (int call = 0; call < 12; call++) {
         ck_assert_int_eq(sf_sim_step(a, 25), SF_OK);
         ck_assert_int_eq(sf_sim_step(b, 25), SF_OK);
+        if (b->ghosts) assert_ghosts_consistent(b); /* the steps kept them current */
         /* random bounds, nonempty blocks */
         bnd[0] = 0;
         bnd[T] = b->n;
@@ -107,6 +152,8 @@ START_TEST(any_partition_same_bits)
         }
         ck_assert_int_eq(sf__sim_partition(b, bnd), SF_OK);
         assert_partition_consistent(b);
+        ck_assert_int_eq(b->ghosts, zeta == 0 && sf__sim_have_avx2());
+        if (b->ghosts) assert_ghosts_consistent(b);
     }
     ck_assert(memcmp(sf_sim_velocities(a, NULL), sf_sim_velocities(b, NULL), 24 * a->n) == 0);
     assert_same_and_free(a, b, m);

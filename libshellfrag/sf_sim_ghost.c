@@ -1,0 +1,133 @@
+/*
+ * Ghost slots: with threads (and the undamped AVX2 kernels, s->ghosts), each block reads
+ * the other blocks' nodes of its cross springs from copies of its own, packed after the
+ * n nodes in x, xn and f, which the owner of each node writes after drifting it
+ * ("export").
+ *
+ * Why: the positions of a block's boundary nodes are written by one core and read by
+ * another every step. Read in place they are scattered over ~400 cache lines a side
+ * (N = 23,000, two blocks), each one a transfer between the cores, and each write of
+ * such a line by its owner must first take it back: measured on the reference VM, a
+ * step with the cross springs redirected to own nodes (no transfers, no test) was 16%
+ * faster (2.06 -> 1.73 ns per spring-step), block 0's loop 3.2 -> 2.7 ns per spring
+ * and block 1's incoming pass 16 -> 0 us. Packed, the copies fill about half as many
+ * lines, which only the owner writes and only the reader reads, in address order. And
+ * a cross spring's reaction on its far end goes to the ghost's f slot (scratch, never
+ * read: the far end's owner adds that reaction itself, in its incoming pass), so the
+ * kernels need no per-spring test of the far end's block.
+ *
+ * Layout of a partition: the (block, node) pairs of the reads, sorted, one slot each in
+ * that order (a block's slots are contiguous, by node); a spring's far-end index in its
+ * group record (sf__sgroup e4) is the slot's, n + slot, for a cross spring; the exports
+ * (node, n + slot) are sorted by node, so each owner's are contiguous. The values read
+ * are the nodes' own, bit for bit: results do not change.
+ */
+#include <stdlib.h>
+#include <string.h>
+
+#include "sf_sim_internal.h"
+
+static int cmp_u64(const void *a, const void *b)
+{
+    const uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
+    return x < y ? -1 : x > y;
+}
+
+#define SF_KEY(b, i) ((uint64_t)(uint32_t)(b) << 32 | (uint32_t)(i))
+
+int sf__sim_ghost_keys(const sf_sim_t *s, const uint32_t *bnd, uint64_t **keys, uint32_t *nk)
+{
+    const int nb = s->nblocks;
+    size_t m = 0;
+    for (int b = 0; b < nb; b++)
+        for (uint32_t q = s->row[bnd[b]]; q < s->row[bnd[b + 1]]; q++) m += s->sp[q].j >= bnd[b + 1];
+    uint64_t *k = malloc(sizeof *k * (2 * m + 1));
+    if (!k) return SF_ENOMEM;
+    m = 0;
+    for (int b = 0; b < nb; b++)
+        for (uint32_t q = s->row[bnd[b]]; q < s->row[bnd[b + 1]]; q++) {
+            const uint32_t j = s->sp[q].j;
+            if (j < bnd[b + 1]) continue;
+            k[m++] = SF_KEY(b, j);                                /* b reads j */
+            k[m++] = SF_KEY(sf__block_of(bnd, nb, j), s->si[q]);  /* j's block reads i */
+        }
+    qsort(k, m, sizeof *k, cmp_u64);
+    size_t u = 0;
+    for (size_t p = 0; p < m; p++)
+        if (u == 0 || k[p] != k[u - 1]) k[u++] = k[p];
+    *keys = k;
+    *nk = (uint32_t)u;
+    return SF_OK;
+}
+
+/* The slot of node i in block b's ghosts (the pair is in keys[lo .. hi)). */
+static uint32_t slot_of(const uint64_t *keys, uint32_t lo, uint32_t hi, int b, uint32_t i)
+{
+    const uint64_t key = SF_KEY(b, i);
+    while (lo < hi) {
+        const uint32_t mid = lo + (hi - lo) / 2;
+        if (keys[mid] < key) lo = mid + 1;
+        else hi = mid;
+    }
+    return lo;
+}
+
+/* First export of a node >= i (the exports are sorted by node). */
+static uint32_t export_at(const sf_sim_t *s, uint32_t i)
+{
+    uint32_t lo = 0, hi = s->ng;
+    while (lo < hi) {
+        const uint32_t mid = lo + (hi - lo) / 2;
+        if ((uint32_t)(s->ex[mid] >> 32) < i) lo = mid + 1;
+        else hi = mid;
+    }
+    return lo;
+}
+
+void sf__sim_ghost_apply(sf_sim_t *s, const uint64_t *keys, uint32_t nk)
+{
+    const uint32_t n = s->n;
+    s->ng = nk;
+    uint32_t g = 0;
+    for (int b = 0; b < s->nblocks; b++) {
+        sf__block *B = s->blk + b;
+        B->g_lo = g;
+        while (g < nk && (int)(keys[g] >> 32) == b) g++;
+        B->g_hi = g;
+        for (uint32_t q = s->row[B->lo]; q < s->row[B->hi]; q++) {
+            const uint32_t j = s->sp[q].j;
+            s->sg[q >> 2].e4[2 * (q & 3) + 1] =
+                4 * (j < B->hi ? j : n + slot_of(keys, B->g_lo, B->g_hi, b, j));
+        }
+        for (uint32_t p = B->in_lo; p < B->in_hi; p++)
+            s->in_g[p] = 4 * (n + slot_of(keys, B->g_lo, B->g_hi, b, s->si[s->in_sp[p]]));
+    }
+    for (uint32_t p = 0; p < nk; p++) s->ex[p] = (keys[p] & 0xffffffffu) << 32 | (n + p);
+    qsort(s->ex, nk, sizeof *s->ex, cmp_u64);
+    for (int b = 0; b < s->nblocks; b++) {
+        s->blk[b].ex_lo = export_at(s, s->blk[b].lo);
+        s->blk[b].ex_hi = export_at(s, s->blk[b].hi);
+    }
+    sf__sim_ghost_export_all(s, s->x); /* between steps x is the current state */
+}
+
+static void copy_node(double *x, uint64_t e)
+{
+    memcpy(SF_X4(x, (uint32_t)e), SF_X4(x, e >> 32), 4 * sizeof *x);
+}
+
+void sf__sim_ghost_export(const sf_sim_t *s, const sf__block *B, double *x)
+{
+    for (uint32_t p = B->ex_lo; p < B->ex_hi; p++) copy_node(x, s->ex[p]);
+}
+
+void sf__sim_ghost_export_node(const sf_sim_t *s, uint32_t i, double *x)
+{
+    for (uint32_t p = export_at(s, i); p < s->ng && (uint32_t)(s->ex[p] >> 32) == i; p++)
+        copy_node(x, s->ex[p]);
+}
+
+void sf__sim_ghost_export_all(const sf_sim_t *s, double *x)
+{
+    for (uint32_t p = 0; p < s->ng; p++) copy_node(x, s->ex[p]);
+}
