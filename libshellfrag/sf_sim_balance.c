@@ -18,6 +18,7 @@
  * blocks' nodes each block reads; its thread prefetches them at the start of its force
  * loop.
  */
+#include <omp.h>
 #include <stdlib.h>
 
 #include "sf_sim_internal.h"
@@ -142,8 +143,16 @@ void sf__sim_balance(sf_sim_t *s)
         speed_sum += speed[b];
     }
     /* move each boundary halfway to the spring count the speeds ask for (measurements
-     * of 50 steps are noisy), and only if some boundary moves by 0.2% of the springs:
-     * a new partition scans all springs once, about a step's time */
+     * of 50 steps are noisy), and only if some boundary moves by 0.2% of the springs
+     * and it pays: halfway saves about half of the time the slowest block kept the
+     * others waiting in the last window (its busy time above the mean), which must
+     * exceed what the last re-partition took (scans of all springs: ~0.1 ms at
+     * N = 23,000, a step's time; ~4 ms at 10^6, half a step) */
+    double max_busy = 0, mean_busy = 0;
+    for (int b = 0; ok && b < nb; b++) {
+        if (s->blk[b].busy > max_busy) max_busy = s->blk[b].busy;
+        mean_busy += s->blk[b].busy / nb;
+    }
     int moved = 0;
     if (ok) {
         double cum = 0;
@@ -160,7 +169,10 @@ void sf__sim_balance(sf_sim_t *s)
         for (int b = nb - 1; b > 0 && bnd[b] >= bnd[b + 1]; b--) bnd[b] = bnd[b + 1] - 1;
     }
     /* out of memory (or of ghost slots): the old one stays */
-    if (moved) (void)sf__sim_partition(s, bnd);
+    if (moved && 0.5 * (max_busy - mean_busy) > s->part_cost) {
+        const double t0 = omp_get_wtime();
+        if (sf__sim_partition(s, bnd) == SF_OK) s->part_cost = omp_get_wtime() - t0;
+    }
     for (int b = 0; b < nb; b++) s->blk[b].busy = 0;
     free(bnd);
     free(speed);

@@ -99,6 +99,7 @@ struct sf_sim {
      * its data stay in its core's caches), then any block not yet taken. */
     int nblocks;
     uint32_t balance_steps; /* steps since the last re-partition */
+    double part_cost;       /* seconds the last re-partition by sf__sim_balance took */
     atomic_uint *claim; /* [3][nthreads] blocks taken of each thread's share, per phase */
     /* the step team (sf_sim_step.c, team_steps): a parallel region over many steps in
      * which thread 0 runs the loop and starts each step's parallel part with flag[0]

@@ -225,7 +225,8 @@ START_TEST(kernels_same_bits)
 END_TEST
 
 /* A block whose thread took twice as long per spring gets fewer springs: halfway from
- * the equal split (1/2 of the springs) to the split the speeds ask for (1/3). */
+ * the equal split (1/2 of the springs) to the split the speeds ask for (1/3); and only
+ * when the imbalance costs more than a re-partition. */
 START_TEST(balance_follows_speeds)
 {
     sf_mesh_t *m = mesh_n(3000, 37);
@@ -248,6 +249,23 @@ START_TEST(balance_follows_speeds)
         sf__sim_balance(s);
     }
     ck_assert_uint_eq(s->blk[1].lo, lo1);
+    /* block 1 half again as slow: no move while the wait it caused is worth less than
+     * the last re-partition took, a move once it is worth more */
+    const double cost = s->part_cost;
+    ck_assert(cost > 0);
+    for (int k = 0; k < SF__BALANCE_EVERY; k++) {
+        s->blk[0].busy = cost;
+        s->blk[1].busy = 1.5 * cost;
+        sf__sim_balance(s);
+    }
+    ck_assert_uint_eq(s->blk[1].lo, lo1);
+    for (int k = 0; k < SF__BALANCE_EVERY; k++) {
+        s->blk[0].busy = 100 * cost;
+        s->blk[1].busy = 150 * cost;
+        sf__sim_balance(s);
+    }
+    ck_assert_uint_gt(s->blk[1].lo, lo1);
+    assert_partition_consistent(s);
     sf_sim_free(s);
     sf_mesh_free(m);
 }
