@@ -131,6 +131,8 @@ size_t sf_sim_memory_bytes(const sf_sim_t *s)
                SF__SGROUPS(e) * sizeof(sf__sgroup) /* ends, k, l0, lcrit */;
     if (s->xn != s->x) b += n * 32;
     b += (size_t)s->gcap * (32 * (2 + (s->xn != s->x)) + 8) + s->cap_in_g * 4; /* ghosts */
+    if (s->fd) b += (size_t)s->gcap * 32;
+    if (s->ghost_v) b += (size_t)s->gcap * 48;
     if (s->xprev) b += n * 32 + e; /* and sp_on */
     if (s->tri_fv) b += t * (24 + 8 + 12) + (n + 1) * 4; /* tri_w, ntri, ntri_row */
     if (s->c) b += e * 8;

@@ -22,7 +22,7 @@ void sf_sim_free(sf_sim_t *s)
     void *p[] = {s->node_arena, s->xpub, s->defer, s->fd, s->m, s->x0, s->dloss, s->xprev, s->row, s->sp, s->sg,
                  s->k0, s->eps_th, s->c, s->si, s->int_of, s->cand, s->broken, s->hinge_of, s->sp_tri,
                  s->tri, s->tri_sp, s->tri_on, s->tri_fv, s->tri_w, s->ntri_row, s->ntri, s->sp_on, s->hv, s->hs, s->hk, s->hth0, s->h_on, s->hcand, s->blk,
-                 s->in_sp, s->rem, s->ex, s->in_g, s->claim, s->flag, s->log, s->fresh_sp, s->fresh_h, s->out_dir, s->pvd_times, s->pvd_steps};
+                 s->in_sp, s->rem, s->ex, s->in_g, s->ghost_v, s->claim, s->flag, s->log, s->fresh_sp, s->fresh_h, s->out_dir, s->pvd_times, s->pvd_steps};
     for (size_t i = 0; i < sizeof p / sizeof p[0]; i++) free(p[i]);
     free(s);
 }
@@ -179,13 +179,13 @@ static int make_blocks(sf_sim_t *s)
     return sf__sim_partition_equal(s);
 }
 
-/* Ghosts (sf_sim_ghost.c) with threads and the undamped AVX2 kernels: the slots for
+/* Ghosts (sf_sim_ghost.c) with threads and the AVX2 kernels: the slots for
  * the equal partition's and half as many again (the boundaries move with the cores'
  * speeds; a partition that needs more is not taken, sf__sim_balance), and 4 (n + gcap)
  * must fit the kernels' 32-bit indices. */
 static int ghost_capacity(sf_sim_t *s)
 {
-    s->ghosts = s->simd && s->nthreads > 1 && !s->c;
+    s->ghosts = s->simd && s->nthreads > 1;
     if (!s->ghosts) return SF_OK;
     s->nblocks = s->nthreads;
     uint32_t *bnd = malloc(sizeof *bnd * ((size_t)s->nblocks + 1));
@@ -206,7 +206,14 @@ static int ghost_capacity(sf_sim_t *s)
     }
     s->gcap = (uint32_t)cap;
     s->ex = malloc(sizeof *s->ex * s->gcap);
-    return s->ex ? SF_OK : SF_ENOMEM;
+    if (!s->ex) return SF_ENOMEM;
+    if (s->c) { /* two buffers of ghost velocities */
+        s->ghost_v = calloc(6 * (size_t)s->gcap, sizeof *s->ghost_v);
+        if (!s->ghost_v) return SF_ENOMEM;
+        s->vgh = s->ghost_v;
+        s->vghn = s->ghost_v + 3 * (size_t)s->gcap;
+    }
+    return SF_OK;
 }
 
 /* The arrays the step streams through (x, xn, v, f, inv_m) in one allocation, each
@@ -322,7 +329,7 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
         }
     }
     if (opt->zeta > 0 || opt->gamma > 0) { /* [n][4], as f; the loss of each node */
-        ALLOC(s->fd, 4 * (size_t)n);
+        ALLOC(s->fd, 4 * ((size_t)n + s->gcap)); /* as f: with ghost slots */
         ALLOC(s->dloss, n);
     }
     if (nt) {

@@ -1,8 +1,8 @@
 /*
- * Ghost slots: with threads (and the undamped AVX2 kernels, s->ghosts), each block reads
- * the other blocks' nodes of its cross springs from copies of its own, packed after the
- * n nodes in x, xn and f, which the owner of each node writes after drifting it
- * ("export").
+ * Ghost slots: with threads (and the AVX2 kernels, s->ghosts), each block reads the
+ * other blocks' nodes of its cross springs from copies of its own, packed after the n
+ * nodes in x, xn, f and fd (and with dashpots their velocities in vgh, vghn), which the
+ * owner of each node writes after drifting it ("export").
  *
  * Why: the positions of a block's boundary nodes are written by one core and read by
  * another every step. Read in place they are scattered over ~400 cache lines a side
@@ -108,26 +108,29 @@ void sf__sim_ghost_apply(sf_sim_t *s, const uint64_t *keys, uint32_t nk)
         s->blk[b].ex_lo = export_at(s, s->blk[b].lo);
         s->blk[b].ex_hi = export_at(s, s->blk[b].hi);
     }
-    sf__sim_ghost_export_all(s, s->x); /* between steps x is the current state */
+    sf__sim_ghost_export_all(s, s->x, s->vgh); /* between steps x, v are the current state */
 }
 
-static void copy_node(double *x, uint64_t e)
+/* Export e (node << 32 | n + slot): the position, and with dashpots the velocity. */
+static void copy_node(const sf_sim_t *s, double *x, double *vg, uint64_t e)
 {
-    memcpy(SF_X4(x, (uint32_t)e), SF_X4(x, e >> 32), 4 * sizeof *x);
+    const uint32_t src = (uint32_t)(e >> 32), dst = (uint32_t)e;
+    memcpy(SF_X4(x, dst), SF_X4(x, src), 4 * sizeof *x);
+    if (vg) memcpy(vg + 3 * (size_t)(dst - s->n), s->v + 3 * (size_t)src, 3 * sizeof *vg);
 }
 
-void sf__sim_ghost_export(const sf_sim_t *s, const sf__block *B, double *x)
+void sf__sim_ghost_export(const sf_sim_t *s, const sf__block *B, double *x, double *vg)
 {
-    for (uint32_t p = B->ex_lo; p < B->ex_hi; p++) copy_node(x, s->ex[p]);
+    for (uint32_t p = B->ex_lo; p < B->ex_hi; p++) copy_node(s, x, vg, s->ex[p]);
 }
 
-void sf__sim_ghost_export_node(const sf_sim_t *s, uint32_t i, double *x)
+void sf__sim_ghost_export_node(const sf_sim_t *s, uint32_t i, double *x, double *vg)
 {
     for (uint32_t p = export_at(s, i); p < s->ng && (uint32_t)(s->ex[p] >> 32) == i; p++)
-        copy_node(x, s->ex[p]);
+        copy_node(s, x, vg, s->ex[p]);
 }
 
-void sf__sim_ghost_export_all(const sf_sim_t *s, double *x)
+void sf__sim_ghost_export_all(const sf_sim_t *s, double *x, double *vg)
 {
-    for (uint32_t p = 0; p < s->ng; p++) copy_node(x, s->ex[p]);
+    for (uint32_t p = 0; p < s->ng; p++) copy_node(s, x, vg, s->ex[p]);
 }

@@ -187,6 +187,10 @@ struct sf_sim {
     int ghosts;
     uint32_t gcap, ng;
     uint64_t *ex;
+    /* with dashpots, the ghosts' velocities [gcap][3] (v itself is the caller's, fixed
+     * size): vgh read by this step's force loops, vghn written by the drifts ahead, the
+     * two swapped with x and xn (ghost_v: the allocation of both) */
+    double *vgh, *vghn, *ghost_v;
     uint32_t *in_g;
     size_t cap_in_g;
 
@@ -249,6 +253,8 @@ uint32_t sf__sim_rows_avx2(sf_sim_t *s, sf__block *B, uint32_t *cand, double hki
  * candidates' j flagged (predrift), bitwise as the scalar loop of block_springs; returns
  * the index into in_sp where it stopped (the last < 4 are left to the scalar loop). */
 uint32_t sf__sim_incoming_avx2(sf_sim_t *s, const sf__block *B, int predrift);
+/* The same with the dashpots (fd_j and f_j), with ghosts only. */
+uint32_t sf__sim_incoming_damped_avx2(sf_sim_t *s, const sf__block *B, int predrift);
 /* The same for the damped loop (dashpots): f and fd as the scalar loop, then the fused
  * damped kick (and drift) when hkick != 0. */
 uint32_t sf__sim_rows_damped_avx2(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkick,
@@ -275,13 +281,14 @@ static inline int sf__block_of(const uint32_t *bnd, int nb, uint32_t i)
 }
 /* Ghosts (sf_sim_ghost.c). The sorted (block << 32 | node) pairs of the other-block
  * nodes each block of the partition bnd reads (*keys malloc'ed, *nk of them); their
- * layout on the current partition (made from the same bnd; the slots filled from x); a block's exports into the
- * positions x (x or xn), one node's, all. */
+ * layout on the current partition (made from the same bnd; the slots filled from x and
+ * v); a block's exports into the positions x (x or xn) and, with dashpots, the ghost
+ * velocities vg (vgh or vghn), one node's, all. */
 int sf__sim_ghost_keys(const sf_sim_t *s, const uint32_t *bnd, uint64_t **keys, uint32_t *nk);
 void sf__sim_ghost_apply(sf_sim_t *s, const uint64_t *keys, uint32_t nk);
-void sf__sim_ghost_export(const sf_sim_t *s, const sf__block *B, double *x);
-void sf__sim_ghost_export_node(const sf_sim_t *s, uint32_t i, double *x);
-void sf__sim_ghost_export_all(const sf_sim_t *s, double *x);
+void sf__sim_ghost_export(const sf_sim_t *s, const sf__block *B, double *x, double *vg);
+void sf__sim_ghost_export_node(const sf_sim_t *s, uint32_t i, double *x, double *vg);
+void sf__sim_ghost_export_all(const sf_sim_t *s, double *x, double *vg);
 /* The step team (sf_sim_team.c): wait until flag f is v; set it to v (waking sleepers);
  * a barrier of the s->team threads of the team. */
 void sf__team_wait(sf_sim_t *s, const sf__team_flag *f, unsigned v);

@@ -447,9 +447,18 @@ AVX2 int kick_nodes_damped(sf_sim_t *s, uint32_t lo, uint32_t hi, double hkick, 
     return bad;
 }
 
+/* v_j of the far end from 4 j: the node's, or with ghosts (last == 3) for 4 j >= 4 n its
+ * ghost copy in s->vgh (sf_sim_ghost.c; a is always the block's own) */
+AVX2 const double *far_v(const sf_sim_t *s, uint32_t j4, const int last)
+{
+    const uint32_t n4 = 4 * s->n;
+    if (last == 3 && j4 >= n4) return SF_AT3(s->vgh, j4 - n4);
+    return SF_AT3(s->v, j4);
+}
+
 /* masked loads of lanes 0-2 of the [n][3] velocities: lane 3 (the next node's) is
  * neither read nor used; a, j: 4 times the node (as in sf__sgroup) */
-#define SF_DIFF(y, a, j) _mm256_sub_pd(_mm256_maskload_pd(SF_AT3(y, j), xyz), \
+#define SF_DIFF(y, a, j) _mm256_sub_pd(_mm256_maskload_pd(far_v(s, j, last), xyz), \
                                        _mm256_maskload_pd(SF_AT3(y, a), xyz))
 #define SF_DX(a, j) _mm256_sub_pd(_mm256_load_pd(SF_AT4(x, j)), _mm256_load_pd(SF_AT4(x, a)))
 
@@ -460,8 +469,8 @@ AVX2 void single_damped(sf_sim_t *s, uint32_t q, uint32_t hi, uint32_t *cand, ui
 {
     const double *restrict x = s->x, *restrict v = s->v;
     const __m256i xyz = _mm256_set_epi64x(0, -1, -1, -1);
-    const uint32_t a = s->si[q], j = s->sp[q].j;
-    const __m256d d = SF_DX(4 * a, 4 * j), w = SF_DIFF(v, 4 * a, 4 * j);
+    const uint32_t a4 = s->sg[q >> 2].e4[2 * (q & 3)], j4 = s->sg[q >> 2].e4[2 * (q & 3) + 1];
+    const __m256d d = SF_DX(a4, j4), w = SF_DIFF(v, a4, j4);
     double dd[4], ww[4];
     _mm256_storeu_pd(dd, d);
     _mm256_storeu_pd(ww, w);
@@ -471,10 +480,9 @@ AVX2 void single_damped(sf_sim_t *s, uint32_t q, uint32_t hi, uint32_t *cand, ui
     const double g = SF_SK(s, q) * (r - SF_SL0(s, q)) / r + gd;
     if (__builtin_expect(r > SF_SLC(s, q), 0)) {
         cand[(*nc)++] = q;
-        if (predrift) sf__sim_defer_pair(s->defer, a, j, hi);
+        if (predrift) sf__sim_defer_pair(s->defer, s->si[q], s->sp[q].j, hi);
     }
-    damped_pair(s->f, s->fd, 4 * a, 4 * j, 4 * hi, _mm256_set1_pd(g), _mm256_set1_pd(gd), d,
-                last);
+    damped_pair(s->f, s->fd, a4, j4, 4 * hi, _mm256_set1_pd(g), _mm256_set1_pd(gd), d, last);
 }
 
 /* Damped springs q .. q+3 (group G: q a multiple of 4) of the block [.., hi), as group4
@@ -532,6 +540,63 @@ AVX2 uint32_t rows_damped(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkic
     B->pre_bad = hkick != 0.0 ? (uint32_t)kick_nodes_damped(s, B->lo, hi, hkick, predrift) : 0;
     return nc;
 }
+/* Incoming damped springs four at a time, as sf__sim_incoming_avx2 with the dashpots of
+ * group4_damped: the near ends' positions and velocities from their ghosts (this is
+ * only called with ghosts), each lane adding -gd d to fd_j and -g d to f_j, in list
+ * (= spring) order, bitwise as the scalar loop of block_springs. Scalar, these ~700
+ * springs (N = 23,000, two threads) took 34 us of a 250 us block. */
+__attribute__((target("avx2"))) uint32_t sf__sim_incoming_damped_avx2(sf_sim_t *s,
+                                                                     const sf__block *B,
+                                                                     int predrift)
+{
+    const double *restrict x = s->x, *restrict c = s->c;
+    const uint32_t *restrict in = s->in_sp, *restrict ig = s->in_g;
+    const sf__sgroup *restrict sg = s->sg;
+    const sf__spring *restrict sp = s->sp;
+    const __m256i xyz = _mm256_set_epi64x(0, -1, -1, -1);
+    const int last = 3; /* far_v: the ghosts' velocities for indices >= 4 n */
+    double *f = s->f, *fd = s->fd;
+    uint32_t p = B->in_lo;
+    for (; p + 4 <= B->in_hi; p += 4) {
+        const uint32_t q0 = in[p], q1 = in[p + 1], q2 = in[p + 2], q3 = in[p + 3];
+        const uint32_t j0 = 4 * sp[q0].j, j1 = 4 * sp[q1].j, j2 = 4 * sp[q2].j, j3 = 4 * sp[q3].j;
+        const uint32_t i0 = ig[p], i1 = ig[p + 1], i2 = ig[p + 2], i3 = ig[p + 3];
+        const __m256d d0 = SF_DX(i0, j0), d1 = SF_DX(i1, j1), d2 = SF_DX(i2, j2), d3 = SF_DX(i3, j3);
+        /* w = v_j - v_i: j is ours, i a ghost (far_v with the roles of the ends swapped) */
+#define SF_W(i, j) _mm256_sub_pd(_mm256_maskload_pd(SF_AT3(s->v, j), xyz), \
+                                 _mm256_maskload_pd(far_v(s, i, last), xyz))
+        __m256d dx, dy, dz, wx, wy, wz;
+        transpose3(d0, d1, d2, d3, &dx, &dy, &dz);
+        transpose3(SF_W(i0, j0), SF_W(i1, j1), SF_W(i2, j2), SF_W(i3, j3), &wx, &wy, &wz);
+#undef SF_W
+#define SF_P(a) _mm256_set_pd(sg[q3 >> 2].a[q3 & 3], sg[q2 >> 2].a[q2 & 3], \
+                              sg[q1 >> 2].a[q1 & 3], sg[q0 >> 2].a[q0 & 3])
+        const __m256d kk = SF_P(k), l0 = SF_P(l0), lc = SF_P(lc);
+#undef SF_P
+        const __m256d cc = _mm256_set_pd(c[q3], c[q2], c[q1], c[q0]);
+        const __m256d r2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+                                         _mm256_mul_pd(dz, dz));
+        const __m256d dvd = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(wx, dx), _mm256_mul_pd(wy, dy)),
+                                          _mm256_mul_pd(wz, dz));
+        const __m256d r = _mm256_sqrt_pd(r2);
+        const __m256d gd = _mm256_div_pd(_mm256_mul_pd(cc, dvd), _mm256_mul_pd(r, r));
+        const __m256d g = _mm256_add_pd(_mm256_div_pd(_mm256_mul_pd(kk, _mm256_sub_pd(r, l0)), r), gd);
+        const int brk = _mm256_movemask_pd(_mm256_cmp_pd(r, lc, _CMP_GT_OQ));
+        if (predrift && __builtin_expect(brk != 0, 0)) {
+            const uint32_t j4[4] = {j0, j1, j2, j3};
+            for (int k = 0; k < 4; k++)
+                if (brk >> k & 1) s->defer[j4[k] / 4] = 1;
+        }
+#define SF_LANE(e) _mm256_permute4x64_pd(g, 0x55 * (e)), _mm256_permute4x64_pd(gd, 0x55 * (e))
+        damped_pair(f, fd, j0, j0, 0, SF_LANE(0), d0, 2); /* f_j, fd_j only */
+        damped_pair(f, fd, j1, j1, 0, SF_LANE(1), d1, 2);
+        damped_pair(f, fd, j2, j2, 0, SF_LANE(2), d2, 2);
+        damped_pair(f, fd, j3, j3, 0, SF_LANE(3), d3, 2);
+#undef SF_LANE
+    }
+    return p;
+}
+
 #undef SF_DIFF
 #undef SF_DX
 
@@ -541,6 +606,9 @@ __attribute__((target("avx2"))) uint32_t sf__sim_rows_damped_avx2(sf_sim_t *s, s
                                                                  uint32_t *cand, double hkick,
                                                                  int predrift)
 {
+    /* with ghosts (last = 3) every far end is the block's own node or its ghost slot, and
+     * the far ends' velocities of the ghosts are in s->vgh */
+    if (s->ghosts) return rows_damped(s, B, cand, hkick, predrift, 3);
     return B->hi == s->n ? rows_damped(s, B, cand, hkick, predrift, 1)
                          : rows_damped(s, B, cand, hkick, predrift, 0);
 }
@@ -564,6 +632,12 @@ uint32_t sf__sim_rows_damped_avx2(sf_sim_t *s, sf__block *B, uint32_t *cand, dou
 }
 
 uint32_t sf__sim_incoming_avx2(sf_sim_t *s, const sf__block *B, int predrift)
+{
+    (void)s; (void)predrift;
+    return B->in_lo;
+}
+
+uint32_t sf__sim_incoming_damped_avx2(sf_sim_t *s, const sf__block *B, int predrift)
 {
     (void)s; (void)predrift;
     return B->in_lo;

@@ -94,13 +94,16 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
      * it when there was no drift) */
     if (fd)
         for (uint32_t i = lo; i < hi; i++) fd[4 * i] = fd[4 * i + 1] = fd[4 * i + 2] = 0.0;
-    /* springs from lower blocks, in spring order: only the reaction on our node j (the
-     * AVX2 kernel does four at a time, reading the near ends' ghosts: undamped, with
-     * ghosts; p is where it stopped) */
+    /* springs from lower blocks, in spring order: only the reaction on our node j (with
+     * ghosts the AVX2 kernels do four at a time, reading the near ends' ghosts; p is
+     * where they stopped) */
     uint32_t p = B->in_lo;
-    if (s->ghosts) p = sf__sim_incoming_avx2(s, B, predrift);
+    if (s->ghosts)
+        p = damped ? sf__sim_incoming_damped_avx2(s, B, predrift) : sf__sim_incoming_avx2(s, B, predrift);
     for (; p < B->in_hi; p++) {
         const uint32_t q = s->in_sp[p], i = s->si[q], j = sp[q].j;
+        /* v_i: another block's node, which its owner may be kicking: its ghost copy */
+        const double *vi = s->ghosts ? s->vgh + 3 * (size_t)(s->in_g[p] / 4 - s->n) : v + 3 * i;
         const double dx = x[4 * j] - x[4 * i], dy = x[4 * j + 1] - x[4 * i + 1],
                      dz = x[4 * j + 2] - x[4 * i + 2];
         const double r = sqrt(dx * dx + dy * dy + dz * dz);
@@ -109,8 +112,8 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
          * same r): our endpoint j must not drift ahead either */
         if (predrift && __builtin_expect(r > sg[q >> 2].lc[q & 3], 0)) defer[j] = 1;
         if (damped) {
-            const double dvd = (v[3 * j] - v[3 * i]) * dx + (v[3 * j + 1] - v[3 * i + 1]) * dy +
-                               (v[3 * j + 2] - v[3 * i + 2]) * dz;
+            const double dvd = (v[3 * j] - vi[0]) * dx + (v[3 * j + 1] - vi[1]) * dy +
+                               (v[3 * j + 2] - vi[2]) * dz;
             const double gd = c[q] * dvd / (r * r);
             g += gd;
             fd[4 * j] -= gd * dx;
@@ -538,7 +541,7 @@ static void block_forces(sf_sim_t *s, int b, double hkick, int predrift)
     if (s->opt.gamma > 0 || s->kwall > 0) block_node_forces(s, B);
     /* the drift ahead is done (but for deferred nodes: finish_predrift): the copies of
      * this block's boundary nodes for the others' next step */
-    if (s->ghosts && hkick != 0.0 && predrift) sf__sim_ghost_export(s, B, s->xn);
+    if (s->ghosts && hkick != 0.0 && predrift) sf__sim_ghost_export(s, B, s->xn, s->vghn);
 }
 
 /* The phases of a step whose blocks the threads share out (take_block). */
@@ -572,7 +575,7 @@ static int take_block(sf_sim_t *s, int phase, int t, int *k)
 void sf__sim_compute_forces(sf_sim_t *s, int advanced)
 {
     memset(s->f, 0, sizeof *s->f * 4 * (size_t)s->n); /* no drift used it up */
-    if (s->ghosts) sf__sim_ghost_export_all(s, s->x); /* x may be new (set, load) */
+    if (s->ghosts) sf__sim_ghost_export_all(s, s->x, s->vgh); /* x, v may be new (set, load) */
     reset_claims(s);
 #pragma omp parallel num_threads(s->nthreads) if (s->nthreads > 1)
     {
@@ -617,7 +620,7 @@ static void block_drift(sf_sim_t *s, int b)
         }
     }
     B->diverged = (uint32_t)bad;
-    if (s->ghosts) sf__sim_ghost_export(s, B, x); /* for the force loops after the barrier */
+    if (s->ghosts) sf__sim_ghost_export(s, B, x, s->vgh); /* for the force loops after the barrier */
 }
 
 /* The first half kick and drift of a node the force loop did not drift ahead (a break
@@ -638,7 +641,7 @@ static int drift_deferred(sf_sim_t *s, uint32_t i)
                                  s->x_limit);
     }
     fi[0] = fi[1] = fi[2] = 0.0;
-    if (s->ghosts) sf__sim_ghost_export_node(s, i, s->xn);
+    if (s->ghosts) sf__sim_ghost_export_node(s, i, s->xn, s->vghn);
     return bad;
 }
 
@@ -662,6 +665,9 @@ static void finish_predrift(sf_sim_t *s)
         double *t = s->x;
         s->x = s->xn;
         s->xn = t;
+        t = s->vgh;
+        s->vgh = s->vghn;
+        s->vghn = t;
     }
 }
 
@@ -818,11 +824,11 @@ static int team_steps(sf_sim_t *s, uint64_t *k, uint64_t n, int run)
  * branch at row ends). */
 static int one_step(sf_sim_t *s, int predrift)
 {
-    /* with dashpots on one thread only: the incoming cross springs of a block read the
-     * velocities of the other block's boundary nodes, which a fused kick would change
-     * while they are read */
+    /* with dashpots and threads only with ghosts: the cross springs of a block read the
+     * velocities of the other blocks' boundary nodes, which a fused kick would change
+     * while they are read (their ghost copies change only between steps) */
     const int fused = s->fused_ok && !(s->opt.gamma > 0) && !(s->kwall > 0) &&
-                      (!s->c || s->nblocks == 1);
+                      (!s->c || s->nblocks == 1 || s->ghosts);
     const double hkick = fused ? 0.5 * s->dt : 0.0;
     const int pre = fused && predrift, drifted = s->predrifted;
     const int T = s->nthreads;

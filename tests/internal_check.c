@@ -152,7 +152,8 @@ START_TEST(any_partition_same_bits)
         }
         ck_assert_int_eq(sf__sim_partition(b, bnd), SF_OK);
         assert_partition_consistent(b);
-        ck_assert_int_eq(b->ghosts, zeta == 0 && sf__sim_have_avx2());
+        ck_assert_int_eq(b->ghosts, !!sf__sim_have_avx2());
+        ck_assert(!b->ghosts || (zeta > 0) == (b->vgh != NULL));
         if (b->ghosts) assert_ghosts_consistent(b);
     }
     ck_assert(memcmp(sf_sim_velocities(a, NULL), sf_sim_velocities(b, NULL), 24 * a->n) == 0);
@@ -216,7 +217,8 @@ START_TEST(kernels_same_bits)
         sf_mesh_free(m);
         return;
     }
-    a->simd = 0;
+    a->simd = 0; /* as on a CPU without AVX2: the scalar loops, which read in place */
+    a->ghosts = 0;
     ck_assert_int_eq(sf_sim_step(a, 300), SF_OK);
     ck_assert_int_eq(sf_sim_step(b, 300), SF_OK);
     ck_assert(memcmp(sf_sim_velocities(a, NULL), sf_sim_velocities(b, NULL), 24 * a->n) == 0);
