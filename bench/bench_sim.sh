@@ -108,7 +108,7 @@ echo "two threads against one, interleaved in one process, N = 23000, undamped (
 $B/bench/sim_threads 23000 100 40 0.005 | sed 's/^/  /'
 # The model's defaults (dashpots zeta = 0.5) and pressure loading, ours only (LAMMPS has
 # neither in this form): what a study's runs cost.
-echo "ours with the model defaults, N = 23000, 1 thread (best core, best of 2):"
+echo "ours with the model defaults, N = 23000 (1 thread: best core, best of 2; 2 threads: best of 2):"
 for c in "impact --v0 0.005" "pressure --p0 0.003"; do
     set -- $c
     best=1e9
@@ -116,7 +116,13 @@ for c in "impact --v0 0.005" "pressure --p0 0.003"; do
         $PIN $k $B/bin/sf-$1 --nodes 23000 --seed 1 $2 $3 --steps 1000 --threads 1 --progress 100000 2>/dev/null > "$T/d"
         best=$(awk -v a=$best -v b=$(field "$T/d" ns_per_spring_step) 'BEGIN{print (b < a) ? b : a}')
     done; done
-    printf "  %-9s %s %s: %.3g ns per spring per step\n" "$1" "$2" "$3" "$best"
+    best2=1e9
+    for r in 1 2; do
+        OMP_PROC_BIND=true $B/bin/sf-$1 --nodes 23000 --seed 1 $2 $3 --steps 1000 --threads 2 --progress 100000 2>/dev/null > "$T/d"
+        best2=$(awk -v a=$best2 -v b=$(field "$T/d" ns_per_spring_step) 'BEGIN{print (b < a) ? b : a}')
+    done
+    printf "  %-9s %s %s: %.3g ns per spring per step, 2 threads %.3g (%.2fx)\n" "$1" "$2" "$3" "$best" "$best2" \
+        "$(awk -v a=$best -v b=$best2 'BEGIN{print a / b}')"
 done
 echo "ns = nanoseconds per initial spring per step; broken = ours/LAMMPS after the run (1 thread);"
 echo "other core = ours 1t pinned to the other core; 2t ideal = 1 + (1t / other core), the"

@@ -13,8 +13,8 @@
  * thread, and every SF__BALANCE_EVERY steps the boundaries move toward spring counts
  * proportional to the measured speed of each block's thread. Any partition gives the
  * same sums (sf_sim_step.c), so results do not depend on it. With each partition comes
- * the layout of the ghost slots (sf_sim_ghost.c: the undamped AVX2 kernels read the
- * other blocks' nodes from packed copies) or, without ghosts, the list of the other
+ * the layout of the ghost slots (sf_sim_ghost.c: the AVX2 kernels read the other
+ * blocks' nodes from packed copies) or, without ghosts, the list of the other
  * blocks' nodes each block reads; its thread prefetches them at the start of its force
  * loop.
  */

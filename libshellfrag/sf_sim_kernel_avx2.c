@@ -51,7 +51,7 @@ int sf__sim_have_avx2(void)
 
 /* f_a += gd; f_j -= gd unless j is another block's node (its owner adds it). In the
  * last block (hi = n, the only block with one thread) every j is its own, and with
- * ghosts (sf_sim_ghost.c: the undamped kernels with threads) every j is its own or its
+ * ghosts (sf_sim_ghost.c: the kernels with threads) every j is its own or its
  * ghost slot, whose f is scratch: the kernels are compiled a second time with last = 1,
  * without the test.
  * In assembly, so that each update addresses f_n as (f, 4 n, 8), the form the x loads

@@ -102,8 +102,6 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
         p = damped ? sf__sim_incoming_damped_avx2(s, B, predrift) : sf__sim_incoming_avx2(s, B, predrift);
     for (; p < B->in_hi; p++) {
         const uint32_t q = s->in_sp[p], i = s->si[q], j = sp[q].j;
-        /* v_i: another block's node, which its owner may be kicking: its ghost copy */
-        const double *vi = s->ghosts ? s->vgh + 3 * (size_t)(s->in_g[p] / 4 - s->n) : v + 3 * i;
         const double dx = x[4 * j] - x[4 * i], dy = x[4 * j + 1] - x[4 * i + 1],
                      dz = x[4 * j + 2] - x[4 * i + 2];
         const double r = sqrt(dx * dx + dy * dy + dz * dz);
@@ -112,6 +110,8 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
          * same r): our endpoint j must not drift ahead either */
         if (predrift && __builtin_expect(r > sg[q >> 2].lc[q & 3], 0)) defer[j] = 1;
         if (damped) {
+            /* v_i: another block's node, which its owner may be kicking: its ghost copy */
+            const double *vi = s->ghosts ? s->vgh + 3 * (size_t)(s->in_g[p] / 4 - s->n) : v + 3 * i;
             const double dvd = (v[3 * j] - vi[0]) * dx + (v[3 * j + 1] - vi[1]) * dy +
                                (v[3 * j + 2] - vi[2]) * dz;
             const double gd = c[q] * dvd / (r * r);
