@@ -23,6 +23,12 @@
 
 #include "sf_sim_internal.h"
 
+static uint32_t min3(const uint32_t *v)
+{
+    const uint32_t m = v[0] < v[1] ? v[0] : v[1];
+    return m < v[2] ? m : v[2];
+}
+
 /* Grow *a to hold `need` entries (at least one); SF_ENOMEM leaves it as it was. */
 static int reserve(uint32_t **a, size_t *cap, size_t need)
 {
@@ -47,6 +53,24 @@ static uint32_t remote_nodes(const sf_sim_t *s, const sf__block *B, uint32_t *ou
         if (s->sp[q].j >= B->hi) SF_ADD(s->sp[q].j);
 #undef SF_ADD
     return m;
+}
+
+/* s->btri and the blocks' t_lo, t_hi: the triangles by the block of their lowest
+ * vertex, ascending (a counting sort). */
+static void triangles_by_block(sf_sim_t *s, const uint32_t *bnd)
+{
+    const int nb = s->nblocks;
+    for (int b = 0; b < nb; b++) s->blk[b].t_lo = s->blk[b].t_hi = 0;
+#define SF_TRI_BLOCK(t) sf__block_of(bnd, nb, min3(s->tri + 3 * (size_t)(t)))
+    for (uint32_t t = 0; t < s->nt; t++) s->blk[SF_TRI_BLOCK(t)].t_hi++;
+    uint32_t off = 0;
+    for (int b = 0; b < nb; b++) {
+        const uint32_t c = s->blk[b].t_hi;
+        s->blk[b].t_lo = s->blk[b].t_hi = off;
+        off += c;
+    }
+    for (uint32_t t = 0; t < s->nt; t++) s->btri[s->blk[SF_TRI_BLOCK(t)].t_hi++] = t;
+#undef SF_TRI_BLOCK
 }
 
 int sf__sim_partition(sf_sim_t *s, const uint32_t *bnd)
@@ -91,6 +115,7 @@ int sf__sim_partition(sf_sim_t *s, const uint32_t *bnd)
         B->rem_hi = (uint32_t)total_rem;
     }
     if (s->ghosts) sf__sim_ghost_apply(s, keys, nk);
+    if (s->btri) triangles_by_block(s, bnd);
     free(keys);
     free(cnt);
     return SF_OK;

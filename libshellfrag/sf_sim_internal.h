@@ -70,6 +70,7 @@ typedef struct sf__block {
     uint32_t rem_lo, rem_hi; /* its other-block nodes in s->rem (without ghosts) */
     uint32_t g_lo, g_hi;     /* its ghost slots (s->ghosts, sf_sim_ghost.c): n + g_lo .. */
     uint32_t ex_lo, ex_hi;   /* the exports of its nodes to other blocks' ghosts, s->ex */
+    uint32_t t_lo, t_hi;     /* with pressure and threads: its triangles in s->btri */
     uint32_t n_cand;
     uint32_t diverged; /* the last drift left a node non-finite or beyond x_limit */
     uint32_t pre_bad;  /* the same for the drifts done inside the force loop */
@@ -158,6 +159,11 @@ struct sf_sim {
     double *tri_w;       /* [nt] work term, 0 where the triangle was and is unloaded */
     uint32_t *ntri_row;  /* [n+1] node -> its triangles ntri[ntri_row[i] .. ntri_row[i+1]) */
     uint32_t *ntri;      /* [3 nt] ascending triangle ids */
+    uint32_t *btri;      /* [nt] triangle ids by the block of their lowest vertex, ascending
+                            within each block (sf__block t_lo .. t_hi): each thread computes
+                            the triangles of its own nodes, whose positions its core wrote
+                            (split by triangle index, half the vertices were the other
+                            core's: two threads were slower than one) */
     uint8_t *sp_on;    /* [ne] internal order: k > 0 (unbroken), NULL without pressure: the
                           pressure test of a triangle reads 1 byte per spring, not a record */
     /* hinges: edge (a, b), wings c (triangle a b c) and d (triangle b a d) */

@@ -296,13 +296,16 @@ static void pressure_scatter(sf_sim_t *s, int advanced)
     s->w_press += work;
 }
 
-/* The same shared by threads, in three passes: pressure_tris over triangles (into
- * tri_fv, tri_w), pressure_gather over nodes (each adds its triangles' forces in
+/* The same shared by threads, in three passes: pressure_tris over each block's
+ * triangles (into tri_fv, tri_w; s->btri), pressure_gather over nodes (each adds its triangles' forces in
  * triangle order: the sums of pressure_scatter), pressure_work (serial, in triangle
  * order: its sum). */
-static void pressure_tris(sf_sim_t *s, uint32_t t_lo, uint32_t t_hi)
+static void pressure_tris(sf_sim_t *s, const sf__block *B)
 {
-    for (uint32_t t = t_lo; t < t_hi; t++) tri_pressure(s, t, 1, s->tri_fv + 3 * (size_t)t, s->tri_w + t);
+    for (uint32_t k = B->t_lo; k < B->t_hi; k++) {
+        const uint32_t t = s->btri[k];
+        tri_pressure(s, t, 1, s->tri_fv + 3 * (size_t)t, s->tri_w + t);
+    }
 }
 
 static void pressure_gather(sf_sim_t *s, uint32_t lo, uint32_t hi)
@@ -512,7 +515,7 @@ static void team_forces(sf_sim_t *s, int t)
         if (s->nh) hinge_forces(s);
     }
     team_sync(s);
-    pressure_tris(s, (uint32_t)((uint64_t)s->nt * t / T), (uint32_t)((uint64_t)s->nt * (t + 1) / T));
+    for (int b = t; b < s->nblocks; b += T) pressure_tris(s, s->blk + b);
     team_sync(s);
     for (int b = t; b < s->nblocks; b += T) pressure_gather(s, s->blk[b].lo, s->blk[b].hi);
     team_sync(s);

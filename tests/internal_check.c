@@ -1,6 +1,7 @@
 /*
  * Check suite for library internals that the public API cannot reach: the thread-block
- * partition (sf_sim_balance.c) and its ghost slots (sf_sim_ghost.c), the sharing out of blocks (sf_sim_step.c), the kernels
+ * partition (sf_sim_balance.c) with its ghost slots (sf_sim_ghost.c) and triangle lists,
+ * the sharing out of blocks (sf_sim_step.c), the kernels
  * against each other and their prefetches (sf_sim_kernel_avx2.c). Linked against the static library, whose hidden
  * symbols an executable can still link to. Run by `make check-c`.
  */
@@ -161,6 +162,64 @@ START_TEST(any_partition_same_bits)
 }
 END_TEST
 
+/* With pressure and threads each block computes the triangles of its lowest vertices
+ * (s->btri): every triangle once, in its block, ascending; random re-partitions change
+ * no bit against one thread (undamped and damped, 2 and 3 threads). */
+START_TEST(pressure_triangles_by_block)
+{
+    const uint32_t T = 2 + (uint32_t)(_i & 1);
+    sf_mesh_t *m = mesh_n(3000, 53);
+    sf_sim_t *a = NULL, *b = NULL;
+    for (uint32_t k = 0; k < 2; k++) {
+        sf_sim_options o;
+        ck_assert_int_eq(SF_SIM_OPTIONS_DEFAULT(&o), SF_OK);
+        o.p0 = 0.1; /* membrane strain P R / (2 E h) = 0.05, above eps_c: it breaks */
+        o.pressure_mode = SF_PRESSURE_INTACT;
+        o.zeta = _i < 2 ? 0.0 : 0.5;
+        o.threads = k ? T : 1;
+        ck_assert_int_eq(sf_sim_create(k ? &b : &a, m, &o), SF_OK);
+    }
+    ck_assert_ptr_nonnull(b->btri);
+    uint64_t rng = 777;
+    for (int call = 0; call < 8; call++) {
+        ck_assert_int_eq(sf_sim_step(a, 40), SF_OK);
+        ck_assert_int_eq(sf_sim_step(b, 40), SF_OK);
+        uint32_t bnd[4] = {0};
+        bnd[T] = b->n;
+        for (uint32_t t = 1; t < T; t++) {
+            rng = rng * 6364136223846793005ULL + 1442695040888963407ULL;
+            const uint32_t room = b->n - (T - t) - bnd[t - 1] - 1;
+            bnd[t] = bnd[t - 1] + 1 + (uint32_t)((rng >> 33) % (room + 1));
+        }
+        ck_assert_int_eq(sf__sim_partition(b, bnd), SF_OK);
+        uint32_t seen = 0;
+        for (int k = 0; k < b->nblocks; k++) {
+            const sf__block *B = b->blk + k;
+            ck_assert_uint_eq(B->t_lo, seen);
+            for (uint32_t p = B->t_lo; p < B->t_hi; p++) {
+                const uint32_t *v = b->tri + 3 * (size_t)b->btri[p];
+                const uint32_t lo = v[0] < v[1] ? (v[0] < v[2] ? v[0] : v[2]) : (v[1] < v[2] ? v[1] : v[2]);
+                ck_assert(lo >= B->lo && lo < B->hi);
+                if (p > B->t_lo) ck_assert_uint_gt(b->btri[p], b->btri[p - 1]);
+            }
+            seen = B->t_hi;
+        }
+        ck_assert_uint_eq(seen, b->nt);
+    }
+    ck_assert_uint_gt(sf_sim_n_broken(a), 0);
+    ck_assert_uint_eq(sf_sim_n_broken(a), sf_sim_n_broken(b));
+    ck_assert(memcmp(sf_sim_positions(a, NULL), sf_sim_positions(b, NULL), 24 * a->n) == 0);
+    ck_assert(memcmp(sf_sim_velocities(a, NULL), sf_sim_velocities(b, NULL), 24 * a->n) == 0);
+    sf_sim_energy ea = {.struct_size = sizeof ea}, eb = {.struct_size = sizeof eb};
+    ck_assert_int_eq(sf_sim_get_energy(a, &ea), SF_OK);
+    ck_assert_int_eq(sf_sim_get_energy(b, &eb), SF_OK);
+    ck_assert(ea.pressure_work == eb.pressure_work);
+    sf_sim_free(a);
+    sf_sim_free(b);
+    sf_mesh_free(m);
+}
+END_TEST
+
 /* Called from inside a parallel region (nested ones inactive), a two-thread simulation
  * gets a team of one thread, which then takes both blocks through the shared counters
  * (take_block): the same bits as with one thread. */
@@ -299,6 +358,7 @@ int main(void)
     TCase *c = tcase_create("partition");
     tcase_set_timeout(c, 120);
     tcase_add_loop_test(c, any_partition_same_bits, 0, 4);
+    tcase_add_loop_test(c, pressure_triangles_by_block, 0, 4);
     tcase_add_test(c, balance_follows_speeds);
     tcase_add_test(c, team_of_one_same_bits);
     tcase_add_loop_test(c, prefetch_same_bits, 0, 8);
