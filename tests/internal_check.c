@@ -116,6 +116,21 @@ static void assert_ghosts_consistent(const sf_sim_t *s)
     ck_assert_uint_eq(s->blk[s->nblocks - 1].ex_hi, s->ng);
 }
 
+/* Re-partition s at random bounds (nonempty blocks, at most 3) from the LCG state *rng. */
+static void random_partition(sf_sim_t *s, uint64_t *rng)
+{
+    const uint32_t T = (uint32_t)s->nblocks;
+    uint32_t bnd[4] = {0};
+    ck_assert_uint_le(T, 3);
+    bnd[T] = s->n;
+    for (uint32_t t = 1; t < T; t++) {
+        *rng = *rng * 6364136223846793005ULL + 1442695040888963407ULL;
+        const uint32_t room = s->n - (T - t) - bnd[t - 1] - 1;
+        bnd[t] = bnd[t - 1] + 1 + (uint32_t)((*rng >> 33) % (room + 1));
+    }
+    ck_assert_int_eq(sf__sim_partition(s, bnd), SF_OK);
+}
+
 /* Both runs broke springs, the same ones, and ended at the same positions; frees them. */
 static void assert_same_and_free(sf_sim_t *a, sf_sim_t *b, sf_mesh_t *m)
 {
@@ -138,20 +153,11 @@ START_TEST(any_partition_same_bits)
     sf_sim_t *a = sim_n(m, 1, zeta), *b = sim_n(m, T, zeta);
     ck_assert_int_eq(b->nblocks, (int)T);
     uint64_t rng = 12345;
-    uint32_t bnd[4];
     for (int call = 0; call < 12; call++) {
         ck_assert_int_eq(sf_sim_step(a, 25), SF_OK);
         ck_assert_int_eq(sf_sim_step(b, 25), SF_OK);
         if (b->ghosts) assert_ghosts_consistent(b); /* the steps kept them current */
-        /* random bounds, nonempty blocks */
-        bnd[0] = 0;
-        bnd[T] = b->n;
-        for (uint32_t t = 1; t < T; t++) {
-            rng = rng * 6364136223846793005ULL + 1442695040888963407ULL;
-            const uint32_t room = b->n - (T - t) - bnd[t - 1] - 1;
-            bnd[t] = bnd[t - 1] + 1 + (uint32_t)((rng >> 33) % (room + 1));
-        }
-        ck_assert_int_eq(sf__sim_partition(b, bnd), SF_OK);
+        random_partition(b, &rng);
         assert_partition_consistent(b);
         ck_assert_int_eq(b->ghosts, !!sf__sim_have_avx2());
         ck_assert(!b->ghosts || (zeta > 0) == (b->vgh != NULL));
@@ -184,14 +190,7 @@ START_TEST(pressure_triangles_by_block)
     for (int call = 0; call < 8; call++) {
         ck_assert_int_eq(sf_sim_step(a, 40), SF_OK);
         ck_assert_int_eq(sf_sim_step(b, 40), SF_OK);
-        uint32_t bnd[4] = {0};
-        bnd[T] = b->n;
-        for (uint32_t t = 1; t < T; t++) {
-            rng = rng * 6364136223846793005ULL + 1442695040888963407ULL;
-            const uint32_t room = b->n - (T - t) - bnd[t - 1] - 1;
-            bnd[t] = bnd[t - 1] + 1 + (uint32_t)((rng >> 33) % (room + 1));
-        }
-        ck_assert_int_eq(sf__sim_partition(b, bnd), SF_OK);
+        random_partition(b, &rng);
         uint32_t seen = 0;
         for (int k = 0; k < b->nblocks; k++) {
             const sf__block *B = b->blk + k;
