@@ -175,7 +175,9 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
         f[4 * i] = fx;
         f[4 * i + 1] = fy;
         f[4 * i + 2] = fz;
-        if (hkick != 0.0 && damped) { /* fused with dashpots: here one thread only (threads need ghosts, which only the AVX2 kernels read: one_step) */
+        /* fused with dashpots: here on one thread only (with threads it needs the ghosts,
+         * which only the AVX2 kernels read: one_step) */
+        if (hkick != 0.0 && damped) {
             const double a = hkick * s->inv_m[i];
             sf__sim_damped_kick_node(v + 3 * i, f + 4 * i, fd + 4 * i, a, hkick, s->dloss + i);
             if (predrift && !defer[i]) {
