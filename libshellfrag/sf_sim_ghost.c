@@ -14,7 +14,9 @@
  * lines, which only the owner writes and only the reader reads, in address order. And
  * a cross spring's reaction on its far end goes to the ghost's f slot (scratch, never
  * read: the far end's owner adds that reaction itself, in its incoming pass), so the
- * kernels need no per-spring test of the far end's block.
+ * kernels need no per-spring test of the far end's block. Measured: two threads at
+ * N = 23,000 1.67 -> 1.44 ns per spring-step undamped; with the dashpots, whose fused
+ * kick needs the ghosts' velocities, 4.2-5.3 -> 3.1.
  *
  * Layout of a partition: the (block, node) pairs of the reads, sorted, one slot each in
  * that order (a block's slots are contiguous, by node); a spring's far-end index in its
