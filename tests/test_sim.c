@@ -366,9 +366,9 @@ START_TEST(threads_bitwise_identical)
     o.v0 = 0.05;
     o.gamma = _i == 2 ? 0 : 0.01;
     o.zeta = _i == 2 ? 0 : o.zeta;
-    o.bending = (_i == 1);
+    o.bending = (_i & 1);
     o.thickness = 0.05;
-    o.p0 = _i == 1 ? 0.01 : 0;
+    o.p0 = (_i & 1) ? 0.01 : 0;
     o.pressure_mode = SF_PRESSURE_INTACT;
     sf_sim_t *a = NULL, *b = NULL;
     o.threads = 1;
@@ -413,11 +413,12 @@ START_TEST(checkpoint_resume_identical)
     o.v0 = 0.05;
     o.gamma = 0.01;
     o.threshold_rule = SF_THRESHOLD_UNIFORM;
-    o.bending = (_i == 1);
+    o.bending = (_i & 1);
     o.thickness = 0.05;
-    o.p0 = _i == 1 ? 0.01 : 0;
+    o.p0 = (_i & 1) ? 0.01 : 0;
     o.pressure_mode = SF_PRESSURE_INTACT;
-    o.wall = (_i == 1);
+    o.wall = (_i & 1);
+    o.threads = _i < 2 ? 1 : 2; /* with threads the loaded state refills the ghost copies */
     sf_sim_t *a = NULL, *b = NULL;
     SF_ASSERT_OK(sf_sim_create(&a, m, &o));
     SF_ASSERT_OK(sf_sim_step(a, 200));
@@ -429,6 +430,43 @@ START_TEST(checkpoint_resume_identical)
     SF_ASSERT_OK(sf_sim_step(b, 200));
     ck_assert(sf_sim_n_broken(a) > 0);
     compare_and_free(a, b, m);
+}
+END_TEST
+
+/* Positions and velocities set between calls reach the other threads' copies of the
+ * boundary nodes (sf_sim_ghost.c): 2 threads against 1, undamped and damped. */
+START_TEST(set_state_threads_same_bits)
+{
+    sf_mesh_t *m = mesh_n(1500, 29);
+    sf_sim_options o = opts();
+    o.v0 = 0.03;
+    o.zeta = _i ? 0.5 : 0.0;
+    sf_sim_t *s[2] = {NULL, NULL};
+    for (int k = 0; k < 2; k++) {
+        o.threads = 1 + (uint32_t)k;
+        SF_ASSERT_OK(sf_sim_create(&s[k], m, &o));
+        SF_ASSERT_OK(sf_sim_step(s[k], 100));
+    }
+    const size_t n = sf_sim_n_nodes(s[0]);
+    double *x = malloc(sizeof *x * 3 * n), *v = malloc(sizeof *v * 3 * n);
+    ck_assert_ptr_nonnull(x);
+    ck_assert_ptr_nonnull(v);
+    for (int k = 0; k < 2; k++) {
+        /* a small radial push and a velocity kick, the same for both */
+        memcpy(x, sf_sim_positions(s[k], NULL), sizeof *x * 3 * n);
+        memcpy(v, sf_sim_velocities(s[k], NULL), sizeof *v * 3 * n);
+        for (size_t i = 0; i < 3 * n; i++) {
+            x[i] *= 1.0 + 1e-4 * (double)(i % 7);
+            v[i] = 1.5 * v[i] + 1e-3 * (double)(i % 5);
+        }
+        SF_ASSERT_OK(sf_sim_set_positions(s[k], x, n));
+        SF_ASSERT_OK(sf_sim_set_velocities(s[k], v, n));
+        SF_ASSERT_OK(sf_sim_step(s[k], 150));
+    }
+    free(x);
+    free(v);
+    ck_assert_uint_gt(sf_sim_n_broken(s[0]), 0);
+    compare_and_free(s[0], s[1], m);
 }
 END_TEST
 
@@ -527,7 +565,7 @@ static int snapshot(const sf_progress *p, void *user)
 
 START_TEST(positions_published)
 {
-    sf_mesh_t *m = mesh_n(3000, 29);
+    sf_mesh_t *m = mesh_n(1500, 29);
     sf_sim_options o = opts();
     o.v0 = 0.05;
     o.zeta = 0;
@@ -957,7 +995,8 @@ Suite *sf_sim_suite(void)
     tcase_add_loop_test(c, ledger_balance, 0, 5);
     tcase_add_test(c, wall_bounce);
     tcase_add_loop_test(c, threads_bitwise_identical, 0, 3);
-    tcase_add_loop_test(c, checkpoint_resume_identical, 0, 2);
+    tcase_add_loop_test(c, checkpoint_resume_identical, 0, 4);
+    tcase_add_loop_test(c, set_state_threads_same_bits, 0, 2);
     tcase_add_loop_test(c, kernel_matches_plain_loop, 0, 4);
     tcase_add_loop_test(c, one_call_equals_single_steps, 0, 4);
     tcase_add_test(c, cancel_and_resume);
