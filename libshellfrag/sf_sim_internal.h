@@ -54,6 +54,15 @@ typedef struct sf__sgroup {
  * 10^6 (one and two threads), 2% slower at 100,000 (prefetch_ends). */
 #define SF__PREFETCH_ALL_NODES 262144u
 
+/* Springs per chunk of the AVX2 kernels' fused kick (sf_sim_kernel_avx2.c,
+ * SF_BLOCK_SPRINGS; s->kick_chunk): the nodes of a chunk (~1,400) and their x, v, f
+ * (~130 KB) are still in the 1 MB L2 at their kick. Measured at N = 23,000 against one
+ * kick after all springs, in one process taking turns of 200 steps: one thread undamped
+ * 7% faster (2.8 -> 2.6 ns per spring-step), fragmenting 5%, damped 1-2%; two threads
+ * and N = 10^6 neutral. Separate runs: 1,024-8,192 springs alike, 256 2-5% slower, 64
+ * and fewer slower than no chunks. */
+#define SF__KICK_CHUNK 4096u
+
 typedef struct sf__break {
     uint64_t step;
     double strain;
@@ -211,6 +220,8 @@ struct sf_sim {
     int simd;          /* 1: the AVX2 spring kernel (chosen at build time by the CPU) */
     int prefetch;      /* the AVX2 kernels prefetch the far ends: 0 no, 1 two springs of
                           four, 2 all four (SF__PREFETCH_NODES, SF__PREFETCH_ALL_NODES) */
+    uint32_t kick_chunk; /* the AVX2 kernels' fused kick follows the springs in chunks of
+                            this many (a multiple of 4: SF__KICK_CHUNK; tests lower it) */
     int predrifted;    /* the last step also did the next one's first half kick and
                           drift of every node (one_step) */
     int predrift_bad;  /* and a node diverged in that drift: the next step reports it */

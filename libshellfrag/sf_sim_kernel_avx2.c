@@ -141,11 +141,12 @@ typedef struct sf__kern {
     double *f;
     const sf__sgroup *sg;
     int prefetch;
+    uint32_t chunk; /* s->kick_chunk */
 } sf__kern;
 
 AVX2 sf__kern kern_of(const sf_sim_t *s)
 {
-    const sf__kern K = {s->x, s->f, s->sg, s->prefetch};
+    const sf__kern K = {s->x, s->f, s->sg, s->prefetch, s->kick_chunk};
     return K;
 }
 
@@ -301,23 +302,41 @@ AVX2 void single(sf_sim_t *s, uint32_t q, uint32_t hi, uint32_t *cand, uint32_t 
     add_pair(s->f, a4, j4, 4 * hi, _mm256_mul_pd(_mm256_set1_pd(g), d), last);
 }
 
-/* The springs q .. qend of a block (rows, rows_damped): one at a time (one) up to the
- * first group boundary (a block's rows start anywhere), then the groups (grp), walked
- * with a pointer, in a loop for each prefetch level, then the last ones one at a time. */
-#define SF_BLOCK_SPRINGS(one, grp)                                                  \
-    do {                                                                            \
-        for (; q < qend && (q & 3); q++) one(s, q, hi, cand, &nc, predrift, last); \
-        const sf__sgroup *G = K.sg + (q >> 2);                                      \
-        if (K.prefetch == 2)                                                        \
-            for (; q + 4 <= qend; q += 4, G++)                                      \
-                grp(s, &K, G, q, qend, hi, cand, &nc, predrift, last, 2);           \
-        else if (K.prefetch)                                                        \
-            for (; q + 4 <= qend; q += 4, G++)                                      \
-                grp(s, &K, G, q, qend, hi, cand, &nc, predrift, last, 1);           \
-        else                                                                        \
-            for (; q + 4 <= qend; q += 4, G++)                                      \
-                grp(s, &K, G, q, qend, hi, cand, &nc, predrift, last, 0);           \
-        for (; q < qend; q++) one(s, q, hi, cand, &nc, predrift, last);             \
+/* The springs q .. qend of the block [lo, hi) (rows, rows_damped) and, with hkick != 0,
+ * the fused kick (and drift) of its nodes: one at a time (one) up to the first group
+ * boundary (a block's rows start anywhere), then the groups (grp), walked with a
+ * pointer, in a loop for each prefetch level, then the last ones one at a time.
+ * The groups go in chunks of s->kick_chunk springs (SF__KICK_CHUNK); after each chunk the nodes whose
+ * forces are complete get kicked (kick) while their x, v and f are still in the caches:
+ * every spring is (i, j > i) in row i, so once the springs before q are done, the nodes
+ * below i_q have all theirs (and no spring still to come reads their x or v). The
+ * operations are the same as with one kick after all springs, so are the bits. */
+#define SF_BLOCK_SPRINGS(one, grp, kick)                                               \
+    do {                                                                               \
+        uint32_t kq = lo; /* the nodes below are kicked */                             \
+        for (; q < qend && (q & 3); q++) one(s, q, hi, cand, &nc, predrift, last);    \
+        const sf__sgroup *G = K.sg + (q >> 2);                                         \
+        while (q + 4 <= qend) {                                                        \
+            const uint32_t qc = q + K.chunk + 4 <= qend ? q + K.chunk     \
+                                                               : qend & ~3u;           \
+            if (K.prefetch == 2)                                                       \
+                for (; q < qc; q += 4, G++)                                            \
+                    grp(s, &K, G, q, qend, hi, cand, &nc, predrift, last, 2);          \
+            else if (K.prefetch)                                                       \
+                for (; q < qc; q += 4, G++)                                            \
+                    grp(s, &K, G, q, qend, hi, cand, &nc, predrift, last, 1);          \
+            else                                                                       \
+                for (; q < qc; q += 4, G++)                                            \
+                    grp(s, &K, G, q, qend, hi, cand, &nc, predrift, last, 0);          \
+            /* down to a multiple of 4: the kick's vector path */                      \
+            const uint32_t done = q < qend ? s->si[q] & ~3u : kq;                      \
+            if (hkick != 0.0 && done > kq) {                                           \
+                bad |= kick(s, kq, done, hkick, predrift);                             \
+                kq = done;                                                             \
+            }                                                                          \
+        }                                                                              \
+        for (; q < qend; q++) one(s, q, hi, cand, &nc, predrift, last);                \
+        if (hkick != 0.0) bad |= kick(s, kq, hi, hkick, predrift);                     \
     } while (0)
 
 AVX2 uint32_t rows(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkick, int predrift,
@@ -327,9 +346,7 @@ AVX2 uint32_t rows(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkick, int 
     uint32_t nc = 0, q = s->row[lo];
     int bad = 0;
     const sf__kern K = kern_of(s);
-    SF_BLOCK_SPRINGS(single, group4);
-    /* the nodes' forces are complete: the fused half kick (and the next drift) */
-    if (hkick != 0.0) bad = kick_nodes(s, lo, hi, hkick, predrift);
+    SF_BLOCK_SPRINGS(single, group4, kick_nodes);
     B->pre_bad = (uint32_t)bad;
     return nc;
 }
@@ -532,12 +549,12 @@ AVX2 void group4_damped(sf_sim_t *s, const sf__kern *K, const sf__sgroup *G, uin
 AVX2 uint32_t rows_damped(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkick, int predrift,
                           const int last)
 {
-    const uint32_t hi = B->hi, qend = s->row[hi];
-    uint32_t nc = 0, q = s->row[B->lo];
+    const uint32_t lo = B->lo, hi = B->hi, qend = s->row[hi];
+    uint32_t nc = 0, q = s->row[lo];
+    int bad = 0;
     const sf__kern K = kern_of(s);
-    SF_BLOCK_SPRINGS(single_damped, group4_damped);
-    /* the nodes' forces are complete: the fused damped kick (and the next drift) */
-    B->pre_bad = hkick != 0.0 ? (uint32_t)kick_nodes_damped(s, B->lo, hi, hkick, predrift) : 0;
+    SF_BLOCK_SPRINGS(single_damped, group4_damped, kick_nodes_damped);
+    B->pre_bad = (uint32_t)bad;
     return nc;
 }
 /* Incoming damped springs four at a time, as sf__sim_incoming_avx2 with the dashpots of

@@ -262,10 +262,11 @@ END_TEST
 
 /* The SIMD kernels give the bits of the scalar loops: simd lowered from what the build
  * chose (1: AVX2) to 0 (scalar), fused kick with the drift ahead, undamped and damped,
- * one and two threads. */
+ * one and two threads, with the default kick chunks (two per block at most here) and
+ * with chunks of 8 springs (_i >= 4: a kick after almost every row). */
 START_TEST(kernels_same_bits)
 {
-    const double zeta = _i < 2 ? 0.0 : 0.5;
+    const double zeta = (_i & 2) ? 0.5 : 0.0;
     const uint32_t T = 1 + (uint32_t)(_i & 1);
     sf_mesh_t *m = mesh_n(3000, 47);
     sf_sim_t *a = sim_n(m, T, zeta), *b = sim_n(m, T, zeta);
@@ -277,6 +278,7 @@ START_TEST(kernels_same_bits)
     }
     a->simd = 0; /* as on a CPU without AVX2: the scalar loops, which read in place */
     a->ghosts = 0;
+    if (_i >= 4) b->kick_chunk = 8;
     ck_assert_int_eq(sf_sim_step(a, 300), SF_OK);
     ck_assert_int_eq(sf_sim_step(b, 300), SF_OK);
     ck_assert(memcmp(sf_sim_velocities(a, NULL), sf_sim_velocities(b, NULL), 24 * a->n) == 0);
@@ -361,7 +363,7 @@ int main(void)
     tcase_add_test(c, balance_follows_speeds);
     tcase_add_test(c, team_of_one_same_bits);
     tcase_add_loop_test(c, prefetch_same_bits, 0, 8);
-    tcase_add_loop_test(c, kernels_same_bits, 0, 4);
+    tcase_add_loop_test(c, kernels_same_bits, 0, 8);
     tcase_add_loop_test(c, full_break_log_stops_within_a_step, 0, 2);
     suite_add_tcase(su, c);
     SRunner *r = srunner_create(su);
