@@ -306,19 +306,19 @@ AVX2 void single(sf_sim_t *s, uint32_t q, uint32_t hi, uint32_t *cand, uint32_t 
  * the fused kick (and drift) of its nodes: one at a time (one) up to the first group
  * boundary (a block's rows start anywhere), then the groups (grp), walked with a
  * pointer, in a loop for each prefetch level, then the last ones one at a time.
- * The groups go in chunks of s->kick_chunk springs (SF__KICK_CHUNK); after each chunk the nodes whose
- * forces are complete get kicked (kick) while their x, v and f are still in the caches:
- * every spring is (i, j > i) in row i, so once the springs before q are done, the nodes
- * below i_q have all theirs (and no spring still to come reads their x or v). The
- * operations are the same as with one kick after all springs, so are the bits. */
+ * The groups go in chunks of s->kick_chunk springs (SF__KICK_CHUNK); after each chunk
+ * the nodes whose forces are complete get kicked (kick) while their x, v and f are
+ * still in the caches: every spring is (i, j > i) in row i, so once the springs before
+ * q are done, the nodes below i_q have all theirs (and no spring still to come reads
+ * their x or v). The operations are those of one kick after all springs, so are the
+ * bits. */
 #define SF_BLOCK_SPRINGS(one, grp, kick)                                               \
     do {                                                                               \
         uint32_t kq = lo; /* the nodes below are kicked */                             \
         for (; q < qend && (q & 3); q++) one(s, q, hi, cand, &nc, predrift, last);    \
         const sf__sgroup *G = K.sg + (q >> 2);                                         \
         while (q + 4 <= qend) {                                                        \
-            const uint32_t qc = q + K.chunk + 4 <= qend ? q + K.chunk     \
-                                                               : qend & ~3u;           \
+            const uint32_t qc = qend - q - 4 >= K.chunk ? q + K.chunk : qend & ~3u;     \
             if (K.prefetch == 2)                                                       \
                 for (; q < qc; q += 4, G++)                                            \
                     grp(s, &K, G, q, qend, hi, cand, &nc, predrift, last, 2);          \
