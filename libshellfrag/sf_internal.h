@@ -111,6 +111,9 @@ int sf__loghist_fit_powerlaw(const sf__loghist *h, double xmin, double xmax, dou
 /* Monotonic wall clock in seconds (for reports, never for results). */
 double sf__wall_seconds(void);
 
+/* Sort a[0 .. n) ascending (radix sort, sf_sort.c); SF_ENOMEM leaves a as it was. */
+int sf__sort_u64(uint64_t *a, size_t n);
+
 /*
  * Atomic file write (sf_file.c): body writes the content to f, which is a new temporary
  * file beside path ("<path>.tmp.<pid>.<hex>", created with O_EXCL and mode 0666 under

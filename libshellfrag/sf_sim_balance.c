@@ -16,7 +16,10 @@
  * the layout of the ghost slots (sf_sim_ghost.c: the AVX2 kernels read the other
  * blocks' nodes from packed copies) or, without ghosts, the list of the other
  * blocks' nodes each block reads; its thread prefetches them at the start of its force
- * loop.
+ * loop. A re-partition finds the cross springs (far end in a later block) in one pass
+ * over the springs and makes everything else from that list (s->cross), sorting with
+ * a radix sort: at N = 23,000 it took ~390 us in a step with four passes over all
+ * springs and qsort, ~150 us now (60 us warm); at 10^6 3.7 -> 1.8 ms (warm).
  */
 #include <omp.h>
 #include <stdlib.h>
@@ -42,17 +45,50 @@ static int reserve(uint32_t **a, size_t *cap, size_t need)
 
 /* Block b's other-block nodes (their positions are written by another core, so each
  * is a cache miss the block's loop would wait for): the far ends j of its outgoing
- * cross springs and the near ends of its incoming ones, in spring order, a node that
- * repeats the one before it left out. Written to out; returns the count. */
-static uint32_t remote_nodes(const sf_sim_t *s, const sf__block *B, uint32_t *out)
+ * cross springs (cross[c0 ..], those of its rows) and the near ends of its incoming
+ * ones, in spring order, a node that repeats the one before it left out. Written to
+ * out; returns the count. */
+static uint32_t remote_nodes(const sf_sim_t *s, const sf__block *B, const uint32_t *cross,
+                             uint32_t c0, uint32_t m, uint32_t *out)
 {
-    uint32_t m = 0, last = UINT32_MAX;
-#define SF_ADD(i) do { if ((i) != last) { out[m++] = (i); last = (i); } } while (0)
+    uint32_t k = 0, last = UINT32_MAX;
+#define SF_ADD(i) do { if ((i) != last) { out[k++] = (i); last = (i); } } while (0)
     for (uint32_t p = B->in_lo; p < B->in_hi; p++) SF_ADD(s->si[s->in_sp[p]]);
-    for (uint32_t q = s->row[B->lo]; q < s->row[B->hi]; q++)
-        if (s->sp[q].j >= B->hi) SF_ADD(s->sp[q].j);
+    for (uint32_t c = c0; c < m && cross[c] < s->row[B->hi]; c++) SF_ADD(s->sp[cross[c]].j);
 #undef SF_ADD
-    return m;
+    return k;
+}
+
+uint32_t *sf__sim_cross_springs(const sf_sim_t *s, const uint32_t *bnd, uint32_t *m)
+{
+    /* one pass over the springs: storing every spring id and counting only the cross
+     * ones needs no branch, with room for a whole chunk ahead of each chunk (a
+     * partition moves little, so the last one's count is a good start) */
+    enum { CHUNK = 4096 };
+    size_t cap = (size_t)s->n_cross + s->n_cross / 2 + 2 * CHUNK, k = 0;
+    uint32_t *c = malloc(sizeof *c * cap);
+    if (!c) return NULL;
+    for (int b = 0; b < s->nblocks; b++) {
+        const uint32_t hi = bnd[b + 1], qe = s->row[hi];
+        for (uint32_t q = s->row[bnd[b]]; q < qe;) {
+            if (k + CHUNK > cap) {
+                uint32_t *p = realloc(c, sizeof *c * 2 * cap);
+                if (!p) {
+                    free(c);
+                    return NULL;
+                }
+                c = p;
+                cap *= 2;
+            }
+            const uint32_t end = qe - q > CHUNK ? q + CHUNK : qe;
+            for (; q < end; q++) {
+                c[k] = q;
+                k += s->sp[q].j >= hi;
+            }
+        }
+    }
+    *m = (uint32_t)k;
+    return c;
 }
 
 /* s->btri and the blocks' t_lo, t_hi: the triangles by the block of their lowest
@@ -76,23 +112,24 @@ static void triangles_by_block(sf_sim_t *s, const uint32_t *bnd)
 int sf__sim_partition(sf_sim_t *s, const uint32_t *bnd)
 {
     const int nb = s->nblocks;
-    uint32_t *cnt = calloc((size_t)nb, sizeof *cnt);
-    if (!cnt) return SF_ENOMEM;
-    size_t total = 0, total_rem = 0;
-    for (int b = 0; b < nb; b++)
-        for (uint32_t q = s->row[bnd[b]]; q < s->row[bnd[b + 1]]; q++)
-            if (s->sp[q].j >= bnd[b + 1]) { cnt[sf__block_of(bnd, nb, s->sp[q].j)]++; total++; }
-    /* at most one remote node per cross spring and end; with ghosts, the slots must fit */
-    uint64_t *keys = NULL;
+    uint32_t m = 0;
+    uint32_t *cnt = calloc((size_t)nb, sizeof *cnt), *cross = sf__sim_cross_springs(s, bnd, &m);
+    uint64_t *keys = NULL, *ex = NULL;
     uint32_t nk = 0;
-    if ((s->ghosts && (sf__sim_ghost_keys(s, bnd, &keys, &nk) || nk > s->gcap ||
-                       reserve(&s->in_g, &s->cap_in_g, total))) ||
-        reserve(&s->in_sp, &s->cap_in_sp, total) ||
-        (!s->ghosts && reserve(&s->rem, &s->cap_rem, 2 * total))) {
+    /* at most one remote node per cross spring and end; with ghosts, the slots must fit */
+    if (!cnt || !cross ||
+        (s->ghosts && (sf__sim_ghost_keys(s, bnd, cross, m, &keys, &nk) || nk > s->gcap ||
+                       !(ex = sf__sim_ghost_exports(s, keys, nk)) ||
+                       reserve(&s->in_g, &s->cap_in_g, m))) ||
+        reserve(&s->in_sp, &s->cap_in_sp, m) ||
+        (!s->ghosts && reserve(&s->rem, &s->cap_rem, 2 * (size_t)m))) {
+        free(ex);
         free(keys);
+        free(cross);
         free(cnt);
         return SF_ENOMEM; /* the old partition stays valid */
     }
+    for (uint32_t c = 0; c < m; c++) cnt[sf__block_of(bnd, nb, s->sp[cross[c]].j)]++;
     uint32_t off = 0;
     for (int b = 0; b < nb; b++) {
         sf__block *B = s->blk + b;
@@ -102,20 +139,24 @@ int sf__sim_partition(sf_sim_t *s, const uint32_t *bnd)
         off += cnt[b];
     }
     /* in spring order within each block's list */
-    for (int b = 0; b < nb; b++)
-        for (uint32_t q = s->row[bnd[b]]; q < s->row[bnd[b + 1]]; q++)
-            if (s->sp[q].j >= bnd[b + 1]) {
-                sf__block *B = s->blk + sf__block_of(bnd, nb, s->sp[q].j);
-                s->in_sp[B->in_hi++] = q;
-            }
-    for (int b = 0; b < nb; b++) {
+    for (uint32_t c = 0; c < m; c++) {
+        sf__block *B = s->blk + sf__block_of(bnd, nb, s->sp[cross[c]].j);
+        s->in_sp[B->in_hi++] = cross[c];
+    }
+    size_t total_rem = 0;
+    for (uint32_t b = 0, c = 0; b < (uint32_t)nb; b++) {
         sf__block *B = s->blk + b;
         B->rem_lo = (uint32_t)total_rem;
-        if (!s->ghosts) total_rem += remote_nodes(s, B, s->rem + total_rem);
+        if (!s->ghosts) total_rem += remote_nodes(s, B, cross, c, m, s->rem + total_rem);
         B->rem_hi = (uint32_t)total_rem;
+        while (c < m && cross[c] < s->row[B->hi]) c++;
     }
-    if (s->ghosts) sf__sim_ghost_apply(s, keys, nk);
+    if (s->ghosts) sf__sim_ghost_apply(s, keys, ex, nk, cross, m);
+    free(s->cross);
+    s->cross = cross;
+    s->n_cross = m;
     if (s->btri) triangles_by_block(s, bnd);
+    free(ex);
     free(keys);
     free(cnt);
     return SF_OK;
@@ -171,8 +212,9 @@ void sf__sim_balance(sf_sim_t *s)
      * of 50 steps are noisy), and only if some boundary moves by 0.2% of the springs
      * and it pays: halfway saves about half of the time the slowest block kept the
      * others waiting in the last window (its busy time above the mean), which must
-     * exceed what the last re-partition took (scans of all springs: ~0.1 ms at
-     * N = 23,000, a step's time; ~4 ms at 10^6, half a step) */
+     * exceed what the last re-partition took (one pass over all springs, then the
+     * cross springs only: in a step ~0.15 ms at N = 23,000, one or two steps' time;
+     * ~2 ms at 10^6, a quarter step) */
     double max_busy = 0, mean_busy = 0;
     for (int b = 0; ok && b < nb; b++) {
         if (s->blk[b].busy > max_busy) max_busy = s->blk[b].busy;

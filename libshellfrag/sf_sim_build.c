@@ -22,7 +22,7 @@ void sf_sim_free(sf_sim_t *s)
     void *p[] = {s->node_arena, s->xpub, s->defer, s->fd, s->m, s->x0, s->dloss, s->xprev, s->row, s->sp, s->sg,
                  s->k0, s->eps_th, s->c, s->si, s->int_of, s->cand, s->broken, s->hinge_of, s->sp_tri,
                  s->tri, s->tri_sp, s->tri_on, s->tri_fv, s->tri_w, s->ntri_row, s->ntri, s->btri, s->sp_on, s->hv, s->hs, s->hk, s->hth0, s->h_on, s->hcand, s->blk,
-                 s->in_sp, s->rem, s->ex, s->in_g, s->ghost_v, s->claim, s->flag, s->log, s->fresh_sp, s->fresh_h, s->out_dir, s->pvd_times, s->pvd_steps};
+                 s->in_sp, s->cross, s->rem, s->ex, s->in_g, s->ghost_v, s->claim, s->flag, s->log, s->fresh_sp, s->fresh_h, s->out_dir, s->pvd_times, s->pvd_steps};
     for (size_t i = 0; i < sizeof p / sizeof p[0]; i++) free(p[i]);
     free(s);
 }
@@ -192,10 +192,13 @@ static int ghost_capacity(sf_sim_t *s)
     uint64_t *keys = NULL;
     uint32_t nk = 0;
     int rc = bnd ? SF_OK : SF_ENOMEM;
+    uint32_t *cross = NULL, m = 0;
     if (rc == SF_OK) {
         sf__sim_equal_bounds(s, bnd);
-        rc = sf__sim_ghost_keys(s, bnd, &keys, &nk);
+        cross = sf__sim_cross_springs(s, bnd, &m);
+        rc = cross ? sf__sim_ghost_keys(s, bnd, cross, m, &keys, &nk) : SF_ENOMEM;
     }
+    free(cross);
     free(bnd);
     free(keys);
     if (rc) return rc;

@@ -29,31 +29,24 @@
 
 #include "sf_sim_internal.h"
 
-static int cmp_u64(const void *a, const void *b)
-{
-    const uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
-    return x < y ? -1 : x > y;
-}
-
 #define SF_KEY(b, i) ((uint64_t)(uint32_t)(b) << 32 | (uint32_t)(i))
 
-int sf__sim_ghost_keys(const sf_sim_t *s, const uint32_t *bnd, uint64_t **keys, uint32_t *nk)
+int sf__sim_ghost_keys(const sf_sim_t *s, const uint32_t *bnd, const uint32_t *cross, uint32_t mc,
+                       uint64_t **keys, uint32_t *nk)
 {
     const int nb = s->nblocks;
-    size_t m = 0;
-    for (int b = 0; b < nb; b++)
-        for (uint32_t q = s->row[bnd[b]]; q < s->row[bnd[b + 1]]; q++) m += s->sp[q].j >= bnd[b + 1];
-    uint64_t *k = malloc(sizeof *k * (2 * m + 1));
+    uint64_t *k = malloc(sizeof *k * (2 * (size_t)mc + 1));
     if (!k) return SF_ENOMEM;
-    m = 0;
-    for (int b = 0; b < nb; b++)
-        for (uint32_t q = s->row[bnd[b]]; q < s->row[bnd[b + 1]]; q++) {
-            const uint32_t j = s->sp[q].j;
-            if (j < bnd[b + 1]) continue;
-            k[m++] = SF_KEY(b, j);                                /* b reads j */
-            k[m++] = SF_KEY(sf__block_of(bnd, nb, j), s->si[q]);  /* j's block reads i */
-        }
-    qsort(k, m, sizeof *k, cmp_u64);
+    size_t m = 0;
+    for (uint32_t c = 0; c < mc; c++) {
+        const uint32_t q = cross[c], i = s->si[q], j = s->sp[q].j;
+        k[m++] = SF_KEY(sf__block_of(bnd, nb, i), j); /* i's block reads j */
+        k[m++] = SF_KEY(sf__block_of(bnd, nb, j), i); /* j's block reads i */
+    }
+    if (sf__sort_u64(k, m)) {
+        free(k);
+        return SF_ENOMEM;
+    }
     size_t u = 0;
     for (size_t p = 0; p < m; p++)
         if (u == 0 || k[p] != k[u - 1]) k[u++] = k[p];
@@ -86,26 +79,43 @@ static uint32_t export_at(const sf_sim_t *s, uint32_t i)
     return lo;
 }
 
-void sf__sim_ghost_apply(sf_sim_t *s, const uint64_t *keys, uint32_t nk)
+uint64_t *sf__sim_ghost_exports(const sf_sim_t *s, const uint64_t *keys, uint32_t nk)
+{
+    uint64_t *ex = malloc(sizeof *ex * (nk ? nk : 1));
+    if (!ex) return NULL;
+    for (uint32_t p = 0; p < nk; p++) ex[p] = (keys[p] & 0xffffffffu) << 32 | (s->n + p);
+    if (sf__sort_u64(ex, nk)) {
+        free(ex);
+        return NULL;
+    }
+    return ex;
+}
+
+void sf__sim_ghost_apply(sf_sim_t *s, const uint64_t *keys, const uint64_t *ex, uint32_t nk,
+                         const uint32_t *cross, uint32_t m)
 {
     const uint32_t n = s->n;
     s->ng = nk;
-    uint32_t g = 0;
+    /* the old partition's cross springs read their far ends in place again */
+    for (uint32_t c = 0; c < s->n_cross; c++) {
+        const uint32_t q = s->cross[c];
+        s->sg[q >> 2].e4[2 * (q & 3) + 1] = 4 * s->sp[q].j;
+    }
+    uint32_t g = 0, c = 0;
     for (int b = 0; b < s->nblocks; b++) {
         sf__block *B = s->blk + b;
         B->g_lo = g;
         while (g < nk && (int)(keys[g] >> 32) == b) g++;
         B->g_hi = g;
-        for (uint32_t q = s->row[B->lo]; q < s->row[B->hi]; q++) {
-            const uint32_t j = s->sp[q].j;
-            s->sg[q >> 2].e4[2 * (q & 3) + 1] =
-                4 * (j < B->hi ? j : n + slot_of(keys, B->g_lo, B->g_hi, b, j));
+        /* the block's cross springs (in spring order, as the blocks): their ghost slots */
+        for (; c < m && cross[c] < s->row[B->hi]; c++) {
+            const uint32_t q = cross[c];
+            s->sg[q >> 2].e4[2 * (q & 3) + 1] = 4 * (n + slot_of(keys, B->g_lo, B->g_hi, b, s->sp[q].j));
         }
         for (uint32_t p = B->in_lo; p < B->in_hi; p++)
             s->in_g[p] = 4 * (n + slot_of(keys, B->g_lo, B->g_hi, b, s->si[s->in_sp[p]]));
     }
-    for (uint32_t p = 0; p < nk; p++) s->ex[p] = (keys[p] & 0xffffffffu) << 32 | (n + p);
-    qsort(s->ex, nk, sizeof *s->ex, cmp_u64);
+    memcpy(s->ex, ex, sizeof *ex * nk);
     for (int b = 0; b < s->nblocks; b++) {
         s->blk[b].ex_lo = export_at(s, s->blk[b].lo);
         s->blk[b].ex_hi = export_at(s, s->blk[b].hi);

@@ -191,6 +191,9 @@ struct sf_sim {
     sf__block *blk;    /* [nblocks] */
     uint32_t *in_sp;   /* incoming cross springs of all blocks */
     size_t cap_in_sp;
+    /* the cross springs of the partition (far end in a later block), in spring order:
+     * a re-partition works on these lists, not on all springs (sf_sim_balance.c) */
+    uint32_t *cross, n_cross;
     /* the other blocks' nodes whose positions each block reads (the far ends of its
      * outgoing and incoming cross springs), prefetched at the start of its force loop */
     uint32_t *rem;
@@ -296,13 +299,21 @@ static inline int sf__block_of(const uint32_t *bnd, int nb, uint32_t i)
     }
     return lo;
 }
+/* The cross springs of the partition bnd (far end in a later block), in spring order:
+ * malloc'ed (*m of them), NULL when out of memory (sf_sim_balance.c). */
+uint32_t *sf__sim_cross_springs(const sf_sim_t *s, const uint32_t *bnd, uint32_t *m);
 /* Ghosts (sf_sim_ghost.c). The sorted (block << 32 | node) pairs of the other-block
- * nodes each block of the partition bnd reads (*keys malloc'ed, *nk of them); their
- * layout on the current partition (made from the same bnd; the slots filled from x and
- * v); a block's exports into the positions x (x or xn) and, with dashpots, the ghost
- * velocities vg (vgh or vghn), one node's, all. */
-int sf__sim_ghost_keys(const sf_sim_t *s, const uint32_t *bnd, uint64_t **keys, uint32_t *nk);
-void sf__sim_ghost_apply(sf_sim_t *s, const uint64_t *keys, uint32_t nk);
+ * nodes each block of the partition bnd reads, from its m cross springs (*keys
+ * malloc'ed, *nk of them); the exports of these slots (node << 32 | n + slot, sorted;
+ * malloc'ed, NULL when out of memory); their layout on the current partition (made
+ * from the same bnd and cross springs, which replace s->cross; the slots filled from x
+ * and v); a block's exports into the positions x (x or xn) and, with dashpots, the
+ * ghost velocities vg (vgh or vghn), one node's, all. */
+int sf__sim_ghost_keys(const sf_sim_t *s, const uint32_t *bnd, const uint32_t *cross, uint32_t m,
+                       uint64_t **keys, uint32_t *nk);
+uint64_t *sf__sim_ghost_exports(const sf_sim_t *s, const uint64_t *keys, uint32_t nk);
+void sf__sim_ghost_apply(sf_sim_t *s, const uint64_t *keys, const uint64_t *ex, uint32_t nk,
+                         const uint32_t *cross, uint32_t m);
 void sf__sim_ghost_export(const sf_sim_t *s, const sf__block *B, double *x, double *vg);
 void sf__sim_ghost_export_node(const sf_sim_t *s, uint32_t i, double *x, double *vg);
 void sf__sim_ghost_export_all(const sf_sim_t *s, double *x, double *vg);

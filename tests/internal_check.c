@@ -44,13 +44,22 @@ static int listed(const sf_sim_t *s, uint32_t lo, uint32_t hi, uint32_t i)
     return 0;
 }
 
-/* The incoming springs of every block and its other-block nodes (the prefetch list:
- * exactly the nodes of other blocks it reads), recomputed by brute force. */
+/* The cross springs, the incoming springs of every block and its other-block nodes (the
+ * prefetch list: exactly the nodes of other blocks it reads), recomputed by brute
+ * force. */
 static void assert_partition_consistent(const sf_sim_t *s)
 {
     ck_assert_uint_eq(s->blk[0].lo, 0);
     ck_assert_uint_eq(s->blk[s->nblocks - 1].hi, s->n);
     uint32_t k = 0;
+    for (int b = 0; b < s->nblocks; b++)
+        for (uint32_t q = s->row[s->blk[b].lo]; q < s->row[s->blk[b].hi]; q++)
+            if (s->sp[q].j >= s->blk[b].hi) {
+                ck_assert_uint_lt(k, s->n_cross);
+                ck_assert_uint_eq(s->cross[k++], q);
+            }
+    ck_assert_uint_eq(k, s->n_cross);
+    k = 0;
     for (int b = 0; b < s->nblocks; b++) {
         const sf__block *B = s->blk + b;
         ck_assert_uint_lt(B->lo, B->hi);
@@ -286,6 +295,36 @@ START_TEST(kernels_same_bits)
 }
 END_TEST
 
+static int cmp_u64(const void *a, const void *b)
+{
+    const uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* sf__sort_u64 against qsort: keys with all 64 bits random, with equal high bits (the
+ * skipped digits), with repeats, and the empty and one-key cases. */
+START_TEST(sort_u64_matches_qsort)
+{
+    enum { N = 5000 };
+    uint64_t *a = malloc(sizeof *a * N), *b = malloc(sizeof *b * N), r = 12345;
+    ck_assert(a && b);
+    const size_t sizes[] = {0, 1, 2, 37, N};
+    for (size_t z = 0; z < sizeof sizes / sizeof *sizes; z++) {
+        const size_t n = sizes[z];
+        for (size_t k = 0; k < n; k++) {
+            r = r * 6364136223846793005ULL + 1442695040888963407ULL;
+            a[k] = _i == 0 ? r : _i == 1 ? (r >> 40) | 7ULL << 32 : (r >> 60);
+            b[k] = a[k];
+        }
+        ck_assert_int_eq(sf__sort_u64(a, n), SF_OK);
+        if (n) qsort(b, n, sizeof *b, cmp_u64);
+        ck_assert(n == 0 || memcmp(a, b, sizeof *a * n) == 0);
+    }
+    free(a);
+    free(b);
+}
+END_TEST
+
 /* A block whose thread took twice as long per spring gets fewer springs: halfway from
  * the equal split (1/2 of the springs) to the split the speeds ask for (1/3); and only
  * when the imbalance costs more than a re-partition. */
@@ -361,6 +400,7 @@ int main(void)
     tcase_add_loop_test(c, any_partition_same_bits, 0, 4);
     tcase_add_loop_test(c, pressure_triangles_by_block, 0, 4);
     tcase_add_test(c, balance_follows_speeds);
+    tcase_add_loop_test(c, sort_u64_matches_qsort, 0, 3);
     tcase_add_test(c, team_of_one_same_bits);
     tcase_add_loop_test(c, prefetch_same_bits, 0, 8);
     tcase_add_loop_test(c, kernels_same_bits, 0, 8);
