@@ -58,9 +58,11 @@ typedef struct sf__sgroup {
  * SF_BLOCK_SPRINGS; s->kick_chunk): the nodes of a chunk (~1,400) and their x, v, f
  * (~130 KB) are still in the 1 MB L2 at their kick. Measured at N = 23,000 against one
  * kick after all springs, in one process taking turns of 200 steps: one thread undamped
- * 7% faster (2.8 -> 2.6 ns per spring-step), fragmenting 5%, damped 1-2%; two threads
- * and N = 10^6 neutral. Separate runs: 1,024-8,192 springs alike, 256 2-5% slower, 64
- * and fewer slower than no chunks. */
+ * 7% faster (2.8 -> 2.6 ns per spring-step), fragmenting 5%, damped 1-2%; N = 10^6
+ * neutral; two threads 2-4% slower (A/B in both orders), so with threads there are no
+ * chunks (s->kick_chunk = UINT32_MAX; the tests still run chunks with two threads).
+ * Separate runs: 1,024-8,192 springs alike, 256 2-5% slower, 64 and fewer slower than
+ * no chunks. */
 #define SF__KICK_CHUNK 4096u
 
 typedef struct sf__break {
@@ -224,7 +226,8 @@ struct sf_sim {
     int prefetch;      /* the AVX2 kernels prefetch the far ends: 0 no, 1 two springs of
                           four, 2 all four (SF__PREFETCH_NODES, SF__PREFETCH_ALL_NODES) */
     uint32_t kick_chunk; /* the AVX2 kernels' fused kick follows the springs in chunks of
-                            this many (a multiple of 4: SF__KICK_CHUNK; tests lower it) */
+                            this many (a multiple of 4: SF__KICK_CHUNK with one thread,
+                            UINT32_MAX, no chunks, with more; tests lower it) */
     int predrifted;    /* the last step also did the next one's first half kick and
                           drift of every node (one_step) */
     int predrift_bad;  /* and a node diverged in that drift: the next step reports it */
