@@ -6,7 +6,7 @@
 # (v0 = 0.005) and fragmenting, ours with 1 and 2 threads, LAMMPS 1 MPI rank (2 ranks at
 # 23k when mpirun exists), the ratios, and our memory beyond the mesh per node.
 # Targets (1 thread): <= 2.5 ns at 23k, <= 5 ns at 1M; 2 threads >= 1.8x one; <= 500 B/node.
-# The machine is shared: ours is the best of 3 runs at 23k; read the numbers as noisy
+# The machine is shared: ours is the best of 3 runs at 23k, of 2 at 1M; read the numbers as noisy
 # (the load average is printed).
 # SIM_BENCH_BIG=0 skips the 1M case.
 set -e
@@ -46,11 +46,11 @@ for N in 23000 1000000; do
         # fragmenting: 23k breaks after ~0.6 time units; 1M's 200 steps only reach
         # t = 0.06, so a larger v0 makes springs break within the run
         if [ "$c" = frag ]; then if [ "$N" = 23000 ]; then v0=0.05; else v0=0.5; fi; fi
-        # ours: best of 3 (interleaved 1 and 2 threads) at 23k, one run at 1M. One thread
+        # ours: best of 3 (interleaved 1 and 2 threads) at 23k, of 2 at 1M. One thread
         # is pinned to each core in turn (unpinned runs moved between cores and were up to
         # 1.5x slower); o1 is the faster core's best, o1b the other core's. The cores of
         # this VM run at unequal speeds, so two threads can at best reach 1 + o1/o1b.
-        reps=3; [ "$N" = 1000000 ] && reps=1
+        reps=3; [ "$N" = 1000000 ] && reps=2
         b0=1e9; b1=1e9; o2=1e9
         for r in $(seq $reps); do
             $PIN 0 $IMP --nodes $N --seed 1 --v0 $v0 --zeta 0 --steps $K --threads 1 --progress 100000 2>/dev/null > "$T/c0"
