@@ -130,9 +130,9 @@ size_t sf_sim_memory_bytes(const sf_sim_t *s)
     size_t b = sizeof *s + n * 8 * (4 + 3 * 3 + 4 + 2) + n + (n + 1) * 4 + e * (sizeof(sf__spring) + 8 + 8 + 4 + 4 + 4 + 1) +
                SF__SGROUPS(e) * sizeof(sf__sgroup) /* ends, k, l0, lcrit */;
     if (s->xn != s->x) b += n * 32;
-    b += (size_t)s->gcap * (32 * (2 + (s->xn != s->x)) + 8) + s->cap_in_g * 4; /* ghosts */
+    b += (size_t)s->gcap * (32 * (3 + 1) + 8) + s->cap_in_g * 4; /* ghosts, staging in x; f */
     if (s->fd) b += (size_t)s->gcap * 32;
-    if (s->ghost_v) b += (size_t)s->gcap * 48;
+    if (s->vgh) b += (size_t)s->gcap * 72;
     if (s->xprev) b += n * 32 + e; /* and sp_on */
     if (s->tri_fv) b += t * (24 + 8 + 12 + 4) + (n + 1) * 4; /* tri_w, ntri, btri, ntri_row */
     if (s->c) b += e * 8;

@@ -45,16 +45,16 @@ static int reserve(uint32_t **a, size_t *cap, size_t need)
 
 /* Block b's other-block nodes (their positions are written by another core, so each
  * is a cache miss the block's loop would wait for): the far ends j of its outgoing
- * cross springs (cross[c0 ..], those of its rows) and the near ends of its incoming
+ * cross springs (cross[c_lo .. c_hi)) and the near ends of its incoming
  * ones, in spring order, a node that repeats the one before it left out. Written to
  * out; returns the count. */
 static uint32_t remote_nodes(const sf_sim_t *s, const sf__block *B, const uint32_t *cross,
-                             uint32_t c0, uint32_t m, uint32_t *out)
+                             uint32_t *out)
 {
     uint32_t k = 0, last = UINT32_MAX;
 #define SF_ADD(i) do { if ((i) != last) { out[k++] = (i); last = (i); } } while (0)
     for (uint32_t p = B->in_lo; p < B->in_hi; p++) SF_ADD(s->si[s->in_sp[p]]);
-    for (uint32_t c = c0; c < m && cross[c] < s->row[B->hi]; c++) SF_ADD(s->sp[cross[c]].j);
+    for (uint32_t c = B->c_lo; c < B->c_hi; c++) SF_ADD(s->sp[cross[c]].j);
 #undef SF_ADD
     return k;
 }
@@ -146,10 +146,12 @@ int sf__sim_partition(sf_sim_t *s, const uint32_t *bnd)
     size_t total_rem = 0;
     for (uint32_t b = 0, c = 0; b < (uint32_t)nb; b++) {
         sf__block *B = s->blk + b;
-        B->rem_lo = (uint32_t)total_rem;
-        if (!s->ghosts) total_rem += remote_nodes(s, B, cross, c, m, s->rem + total_rem);
-        B->rem_hi = (uint32_t)total_rem;
+        B->c_lo = c;
         while (c < m && cross[c] < s->row[B->hi]) c++;
+        B->c_hi = c;
+        B->rem_lo = (uint32_t)total_rem;
+        if (!s->ghosts) total_rem += remote_nodes(s, B, cross, s->rem + total_rem);
+        B->rem_hi = (uint32_t)total_rem;
     }
     if (s->ghosts) sf__sim_ghost_apply(s, keys, ex, nk, cross, m);
     free(s->cross);

@@ -22,7 +22,7 @@ void sf_sim_free(sf_sim_t *s)
     void *p[] = {s->node_arena, s->xpub, s->defer, s->fd, s->m, s->x0, s->dloss, s->xprev, s->row, s->sp, s->sg,
                  s->k0, s->eps_th, s->c, s->si, s->int_of, s->cand, s->broken, s->hinge_of, s->sp_tri,
                  s->tri, s->tri_sp, s->tri_on, s->tri_fv, s->tri_w, s->ntri_row, s->ntri, s->btri, s->sp_on, s->hv, s->hs, s->hk, s->hth0, s->h_on, s->hcand, s->blk,
-                 s->in_sp, s->cross, s->rem, s->ex, s->in_g, s->ghost_v, s->claim, s->flag, s->log, s->fresh_sp, s->fresh_h, s->out_dir, s->pvd_times, s->pvd_steps};
+                 s->in_sp, s->cross, s->rem, s->ex, s->in_g, s->vgh, s->claim, s->flag, s->log, s->fresh_sp, s->fresh_h, s->out_dir, s->pvd_times, s->pvd_steps};
     for (size_t i = 0; i < sizeof p / sizeof p[0]; i++) free(p[i]);
     free(s);
 }
@@ -203,18 +203,16 @@ static int ghost_capacity(sf_sim_t *s)
     free(keys);
     if (rc) return rc;
     const uint64_t cap = (uint64_t)nk + nk / 2 + 64u * (uint64_t)s->nblocks;
-    if ((uint64_t)s->n + cap >= (1u << 30)) {
+    if ((uint64_t)s->n + 3 * cap >= (1u << 30)) { /* ghost slots and two staging halves */
         s->ghosts = 0;
         return SF_OK;
     }
     s->gcap = (uint32_t)cap;
     s->ex = malloc(sizeof *s->ex * s->gcap);
     if (!s->ex) return SF_ENOMEM;
-    if (s->c) { /* two buffers of ghost velocities */
-        s->ghost_v = calloc(6 * (size_t)s->gcap, sizeof *s->ghost_v);
-        if (!s->ghost_v) return SF_ENOMEM;
-        s->vgh = s->ghost_v;
-        s->vghn = s->ghost_v + 3 * (size_t)s->gcap;
+    if (s->c) { /* the ghosts' velocities, as their positions' slots and staging */
+        s->vgh = calloc(9 * (size_t)s->gcap, sizeof *s->vgh);
+        if (!s->vgh) return SF_ENOMEM;
     }
     return SF_OK;
 }
@@ -223,12 +221,15 @@ static int ghost_capacity(sf_sim_t *s)
  * starting at a different offset within a 4 KiB page. Separately allocated large
  * arrays all start at the same page offset, so x[i], v[i] and f[i] share their low 12
  * address bits and loads can wait behind unrelated stores ("4K aliasing"). x, xn and f
- * are 32-byte aligned for the SIMD kernel. xn is x itself with one thread (s->xn). x,
- * xn and f have s->gcap ghost slots after the n nodes (sf_sim_ghost.c). */
+ * are 32-byte aligned for the SIMD kernel. xn is x itself with one thread and with
+ * ghosts (s->xn): only threads without ghosts need the second buffer. With ghosts x
+ * has s->gcap ghost slots and two staging halves after the n nodes, f the ghost slots
+ * (sf_sim_ghost.c). */
 static int node_arena(sf_sim_t *s)
 {
     const size_t n = s->n, g = s->gcap;
-    const size_t len[5] = {4 * (n + g), s->nthreads > 1 ? 4 * (n + g) : 0, 3 * n, 4 * (n + g), n};
+    const int xn = s->nthreads > 1 && !s->ghosts;
+    const size_t len[5] = {4 * (n + 3 * g), xn ? 4 * n : 0, 3 * n, 4 * (n + g), n};
     size_t off[5], total = 0;
     for (int a = 0; a < 5; a++) {
         total = (total + 4095) / 4096 * 4096 + (size_t)a * 832; /* 832 = 13 * 64 */
@@ -240,7 +241,7 @@ static int node_arena(sf_sim_t *s)
     memset(base, 0, total);
     s->node_arena = base;
     s->x = (double *)(base + off[0]);
-    s->xn = s->nthreads > 1 ? (double *)(base + off[1]) : s->x;
+    s->xn = xn ? (double *)(base + off[1]) : s->x;
     s->v = (double *)(base + off[2]);
     s->f = (double *)(base + off[3]);
     s->inv_m = (double *)(base + off[4]);

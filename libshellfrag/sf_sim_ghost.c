@@ -1,8 +1,20 @@
 /*
  * Ghost slots: with threads (and the AVX2 kernels, s->ghosts), each block reads the
  * other blocks' nodes of its cross springs from copies of its own, packed after the n
- * nodes in x, xn, f and fd (and with dashpots their velocities in vgh, vghn), which the
- * owner of each node writes after drifting it ("export").
+ * nodes in x, f and fd (and with dashpots their velocities in vgh), which the owner of
+ * each node writes after drifting it ("export").
+ *
+ * Since no block reads another's nodes in place, the nodes drift in place (xn = x, as
+ * with one thread). Only the ghosts are double buffered: a drift ahead (inside the
+ * force loop, for the next step) exports into a staging half (two halves after the
+ * ghost slots, alternating: s->spar), and each block copies its ghost slots from there
+ * at the start of its next force loop (sf__sim_ghost_fetch, one contiguous copy): the
+ * half a block fetches was written in the step before, the half written meanwhile is
+ * the other, so no read races a write. Measured against a second position buffer
+ * swapped with x (in one process, taking turns, both orders): two threads, N = 23,000
+ * undamped 5-7% faster, dashpots 3%, N = 10^6 5-8%; memory 30 bytes per node less.
+ * (Flipping the cross springs' far-end indices between two ghost halves instead cost
+ * about as much as it saved: ~650 writes to scattered spring records a step.)
  *
  * Why: the positions of a block's boundary nodes are written by one core and read by
  * another every step. Read in place they are scattered over ~400 cache lines a side
@@ -101,48 +113,67 @@ void sf__sim_ghost_apply(sf_sim_t *s, const uint64_t *keys, const uint64_t *ex, 
         const uint32_t q = s->cross[c];
         s->sg[q >> 2].e4[2 * (q & 3) + 1] = 4 * s->sp[q].j;
     }
-    uint32_t g = 0, c = 0;
+    uint32_t g = 0;
     for (int b = 0; b < s->nblocks; b++) {
         sf__block *B = s->blk + b;
         B->g_lo = g;
         while (g < nk && (int)(keys[g] >> 32) == b) g++;
         B->g_hi = g;
-        /* the block's cross springs (in spring order, as the blocks): their ghost slots */
-        for (; c < m && cross[c] < s->row[B->hi]; c++) {
+        /* the block's cross springs (cross[c_lo .. c_hi)): their ghost slots */
+        for (uint32_t c = B->c_lo; c < B->c_hi; c++) {
             const uint32_t q = cross[c];
             s->sg[q >> 2].e4[2 * (q & 3) + 1] = 4 * (n + slot_of(keys, B->g_lo, B->g_hi, b, s->sp[q].j));
         }
         for (uint32_t p = B->in_lo; p < B->in_hi; p++)
             s->in_g[p] = 4 * (n + slot_of(keys, B->g_lo, B->g_hi, b, s->si[s->in_sp[p]]));
     }
+    (void)m;
     memcpy(s->ex, ex, sizeof *ex * nk);
     for (int b = 0; b < s->nblocks; b++) {
         s->blk[b].ex_lo = export_at(s, s->blk[b].lo);
         s->blk[b].ex_hi = export_at(s, s->blk[b].hi);
     }
-    sf__sim_ghost_export_all(s, s->x, s->vgh); /* between steps x, v are the current state */
+    sf__sim_ghost_export_all(s); /* between steps x, v are the current state */
 }
 
-/* Export e (node << 32 | n + slot): the position, and with dashpots the velocity. */
-static void copy_node(const sf_sim_t *s, double *x, double *vg, uint64_t e)
+/* Export e (node << 32 | n + slot) into its ghost slot + off (0, or the start of a
+ * staging half): the position, and with dashpots the velocity. */
+static void copy_node(const sf_sim_t *s, uint32_t off, uint64_t e)
 {
-    const uint32_t src = (uint32_t)(e >> 32), dst = (uint32_t)e;
-    memcpy(SF_X4(x, dst), SF_X4(x, src), 4 * sizeof *x);
-    if (vg) memcpy(vg + 3 * (size_t)(dst - s->n), s->v + 3 * (size_t)src, 3 * sizeof *vg);
+    const uint32_t src = (uint32_t)(e >> 32), dst = (uint32_t)e + off;
+    memcpy(SF_X(s, dst), SF_X(s, src), 4 * sizeof *s->x);
+    if (s->vgh) memcpy(s->vgh + 3 * (size_t)(dst - s->n), s->v + 3 * (size_t)src, 3 * sizeof *s->vgh);
 }
 
-void sf__sim_ghost_export(const sf_sim_t *s, const sf__block *B, double *x, double *vg)
+/* where an export goes: its ghost slot, or staged, the slot's place in half s->spar */
+static uint32_t export_offset(const sf_sim_t *s, int staged)
 {
-    for (uint32_t p = B->ex_lo; p < B->ex_hi; p++) copy_node(s, x, vg, s->ex[p]);
+    return staged ? s->gcap * (1 + s->spar) : 0;
 }
 
-void sf__sim_ghost_export_node(const sf_sim_t *s, uint32_t i, double *x, double *vg)
+void sf__sim_ghost_export(const sf_sim_t *s, const sf__block *B, int staged)
 {
+    const uint32_t off = export_offset(s, staged);
+    for (uint32_t p = B->ex_lo; p < B->ex_hi; p++) copy_node(s, off, s->ex[p]);
+}
+
+void sf__sim_ghost_export_node(const sf_sim_t *s, uint32_t i, int staged)
+{
+    const uint32_t off = export_offset(s, staged);
     for (uint32_t p = export_at(s, i); p < s->ng && (uint32_t)(s->ex[p] >> 32) == i; p++)
-        copy_node(s, x, vg, s->ex[p]);
+        copy_node(s, off, s->ex[p]);
 }
 
-void sf__sim_ghost_export_all(const sf_sim_t *s, double *x, double *vg)
+void sf__sim_ghost_export_all(sf_sim_t *s)
 {
-    for (uint32_t p = 0; p < s->ng; p++) copy_node(s, x, vg, s->ex[p]);
+    for (uint32_t p = 0; p < s->ng; p++) copy_node(s, 0, s->ex[p]);
+    s->ghosts_staged = 0; /* newer than anything staged */
+}
+
+void sf__sim_ghost_fetch(const sf_sim_t *s, const sf__block *B)
+{
+    if (!s->ghosts_staged || B->g_hi == B->g_lo) return;
+    const size_t g = s->n + B->g_lo, k = B->g_hi - B->g_lo, h = s->gcap * (1 + (size_t)s->gstaged);
+    memcpy(SF_X(s, g), SF_X(s, g + h), 4 * sizeof *s->x * k);
+    if (s->vgh) memcpy(s->vgh + 3 * (g - s->n), s->vgh + 3 * (g - s->n + h), 3 * sizeof *s->vgh * k);
 }

@@ -82,6 +82,7 @@ typedef struct sf__block {
     uint32_t g_lo, g_hi;     /* its ghost slots (s->ghosts, sf_sim_ghost.c): n + g_lo .. */
     uint32_t ex_lo, ex_hi;   /* the exports of its nodes to other blocks' ghosts, s->ex */
     uint32_t t_lo, t_hi;     /* with pressure and threads: its triangles in s->btri */
+    uint32_t c_lo, c_hi;     /* its outgoing cross springs in s->cross */
     uint32_t n_cand;
     uint32_t diverged; /* the last drift left a node non-finite or beyond x_limit */
     uint32_t pre_bad;  /* the same for the drifts done inside the force loop */
@@ -132,12 +133,14 @@ struct sf_sim {
      * position and adds a spring's force to it with one vector operation each, both at
      * byte 8 (4 i). f is zeroed where it is used up (in the drift), so the force loop
      * does not need a pass of its own to clear it. xn is where the force loop writes
-     * the next positions when it drifts ahead (one_step): x itself with one thread; with
-     * more, a second buffer (swapped with x after the step), so that the boundary nodes
-     * move while the other threads still read their current positions. xpub is the
-     * caller's [n][3] copy of x (sf_sim_positions), published whenever control returns
-     * to the caller (sf__sim_publish). x, xn and f have gcap ghost slots after the n
-     * nodes (sf_sim_ghost.c). */
+     * the next positions when it drifts ahead (one_step): x itself with one thread and
+     * with ghosts (no block reads another's nodes in place, sf_sim_ghost.c); with
+     * threads but no ghosts (the scalar loops), a second buffer (swapped with x after
+     * the step), so that the boundary nodes move while the other threads still read
+     * their current positions. xpub is the caller's [n][3] copy of x (sf_sim_positions),
+     * published whenever control returns to the caller (sf__sim_publish). With ghosts x
+     * has gcap ghost slots and two staging halves after the n nodes, f the ghost slots
+     * (sf_sim_ghost.c). */
     double *x, *xn, *xpub, *v, *f, *m, *inv_m, *x0, *dloss, *xprev;
     void *node_arena;  /* the allocation holding x, xn, v, f, inv_m (node_arena()) */
     /* [n] 1: an endpoint of a break candidate of this step, which the force loop must
@@ -203,14 +206,19 @@ struct sf_sim {
     /* ghosts (sf_sim_ghost.c): with ghosts set, the gcap slots after the n nodes of x, xn
      * and f hold copies of the nodes each block reads from other blocks (ng in use);
      * ex [gcap]: the exports (node << 32 | n + slot), sorted; in_g [cap_in_g]: the slot
-     * (4 (n + slot)) of the near end of each incoming spring of in_sp */
+     * (4 (n + slot)) of the near end of each incoming spring of in_sp.
+     * With ghosts the nodes drift in place (xn = x): the drifts ahead export into one
+     * of two staging areas of gcap slots after the ghost slots (in x: n + gcap (1 +
+     * spar) + slot), which each block copies into its ghost slots at the start of its
+     * next force loop (sf__sim_ghost_fetch, when ghosts_staged: from half gstaged) */
     int ghosts;
     uint32_t gcap, ng;
+    uint32_t spar, gstaged; /* the half the next drifts ahead write; the one to fetch */
+    int ghosts_staged;
     uint64_t *ex;
-    /* with dashpots, the ghosts' velocities [gcap][3] (v itself is the caller's, fixed
-     * size): vgh read by this step's force loops, vghn written by the drifts ahead, the
-     * two swapped with x and xn (ghost_v: the allocation of both) */
-    double *vgh, *vghn, *ghost_v;
+    /* with dashpots, the ghosts' velocities [3 gcap][3] (v itself is the caller's, fixed
+     * size), as the positions' ghost and staging slots: slot n + k is vgh[k] */
+    double *vgh;
     uint32_t *in_g;
     size_t cap_in_g;
 
@@ -310,16 +318,20 @@ uint32_t *sf__sim_cross_springs(const sf_sim_t *s, const uint32_t *bnd, uint32_t
  * malloc'ed, *nk of them); the exports of these slots (node << 32 | n + slot, sorted;
  * malloc'ed, NULL when out of memory); their layout on the current partition (made
  * from the same bnd and cross springs, which replace s->cross; the slots filled from x
- * and v); a block's exports into the positions x (x or xn) and, with dashpots, the
- * ghost velocities vg (vgh or vghn), one node's, all. */
+ * and v); a block's exports of positions and, with dashpots, velocities into the
+ * ghost slots or (staged: by the drifts ahead) the staging half s->spar; one node's;
+ * all, into the ghost slots (and nothing staged is fetched). */
 int sf__sim_ghost_keys(const sf_sim_t *s, const uint32_t *bnd, const uint32_t *cross, uint32_t m,
                        uint64_t **keys, uint32_t *nk);
 uint64_t *sf__sim_ghost_exports(const sf_sim_t *s, const uint64_t *keys, uint32_t nk);
 void sf__sim_ghost_apply(sf_sim_t *s, const uint64_t *keys, const uint64_t *ex, uint32_t nk,
                          const uint32_t *cross, uint32_t m);
-void sf__sim_ghost_export(const sf_sim_t *s, const sf__block *B, double *x, double *vg);
-void sf__sim_ghost_export_node(const sf_sim_t *s, uint32_t i, double *x, double *vg);
-void sf__sim_ghost_export_all(const sf_sim_t *s, double *x, double *vg);
+void sf__sim_ghost_export(const sf_sim_t *s, const sf__block *B, int staged);
+void sf__sim_ghost_export_node(const sf_sim_t *s, uint32_t i, int staged);
+void sf__sim_ghost_export_all(sf_sim_t *s);
+/* Block B's ghost slots from the staging half the last step's drifts ahead wrote (its
+ * own thread, before its force loop), if they did (s->ghosts_staged). */
+void sf__sim_ghost_fetch(const sf_sim_t *s, const sf__block *B);
 /* The step team (sf_sim_team.c): wait until flag f is v; set it to v (waking sleepers);
  * a barrier of the s->team threads of the team. */
 void sf__team_wait(sf_sim_t *s, const sf__team_flag *f, unsigned v);

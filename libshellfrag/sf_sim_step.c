@@ -79,7 +79,7 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
     const double dt = s->dt, xl = s->x_limit;
     int bad = 0;
     const double *x = s->x;
-    double *xn = s->xn; /* x itself with one thread */
+    double *xn = s->xn; /* x itself with one thread or with ghosts */
     double *restrict f = s->f;
     double *restrict v = s->v;
     double *restrict fd = s->fd;
@@ -102,8 +102,10 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
         p = damped ? sf__sim_incoming_damped_avx2(s, B, predrift) : sf__sim_incoming_avx2(s, B, predrift);
     for (; p < B->in_hi; p++) {
         const uint32_t q = s->in_sp[p], i = s->si[q], j = sp[q].j;
-        const double dx = x[4 * j] - x[4 * i], dy = x[4 * j + 1] - x[4 * i + 1],
-                     dz = x[4 * j + 2] - x[4 * i + 2];
+        /* x_i: another block's node, which its owner may be drifting (in place, with
+         * ghosts): its ghost copy */
+        const double *xi = s->ghosts ? x + s->in_g[p] : x + 4 * (size_t)i;
+        const double dx = x[4 * j] - xi[0], dy = x[4 * j + 1] - xi[1], dz = x[4 * j + 2] - xi[2];
         const double r = sqrt(dx * dx + dy * dy + dz * dz);
         double g = sg[q >> 2].k[q & 3] * (r - sg[q >> 2].l0[q & 3]) / r;
         /* a break candidate of the lower block's rows (the same operations give the
@@ -536,6 +538,7 @@ static void block_forces(sf_sim_t *s, int b, double hkick, int predrift)
      * all their cache misses at once: the first are needed right away (incoming
      * springs), the others at the block's end */
     for (uint32_t p = B->rem_lo; p < B->rem_hi; p++) __builtin_prefetch(SF_X(s, s->rem[p]), 0, 3);
+    if (s->ghosts) sf__sim_ghost_fetch(s, B); /* what the last step's drifts ahead staged */
     for (uint32_t g = B->g_lo; g < B->g_hi; g += 2) __builtin_prefetch(SF_X(s, s->n + g), 0, 3);
     if (s->c && hkick != 0.0 && predrift) B->n_cand = block_springs(s, B, 1, hkick, 1);
     else if (s->c && hkick != 0.0) B->n_cand = block_springs(s, B, 1, hkick, 0);
@@ -546,7 +549,7 @@ static void block_forces(sf_sim_t *s, int b, double hkick, int predrift)
     if (s->opt.gamma > 0 || s->kwall > 0) block_node_forces(s, B);
     /* the drift ahead is done (but for deferred nodes: finish_predrift): the copies of
      * this block's boundary nodes for the others' next step */
-    if (s->ghosts && hkick != 0.0 && predrift) sf__sim_ghost_export(s, B, s->xn, s->vghn);
+    if (s->ghosts && hkick != 0.0 && predrift) sf__sim_ghost_export(s, B, 1);
 }
 
 /* The phases of a step whose blocks the threads share out (take_block). */
@@ -580,7 +583,7 @@ static int take_block(sf_sim_t *s, int phase, int t, int *k)
 void sf__sim_compute_forces(sf_sim_t *s, int advanced)
 {
     memset(s->f, 0, sizeof *s->f * 4 * (size_t)s->n); /* no drift used it up */
-    if (s->ghosts) sf__sim_ghost_export_all(s, s->x, s->vgh); /* x, v may be new (set, load) */
+    if (s->ghosts) sf__sim_ghost_export_all(s); /* x, v may be new (set, load) */
     reset_claims(s);
 #pragma omp parallel num_threads(s->nthreads) if (s->nthreads > 1)
     {
@@ -625,7 +628,7 @@ static void block_drift(sf_sim_t *s, int b)
         }
     }
     B->diverged = (uint32_t)bad;
-    if (s->ghosts) sf__sim_ghost_export(s, B, x, s->vgh); /* for the force loops after the barrier */
+    if (s->ghosts) sf__sim_ghost_export(s, B, 0); /* for the force loops after the barrier */
 }
 
 /* The first half kick and drift of a node the force loop did not drift ahead (a break
@@ -646,7 +649,7 @@ static int drift_deferred(sf_sim_t *s, uint32_t i)
                                  s->x_limit);
     }
     fi[0] = fi[1] = fi[2] = 0.0;
-    if (s->ghosts) sf__sim_ghost_export_node(s, i, s->xn, s->vghn);
+    if (s->ghosts) sf__sim_ghost_export_node(s, i, 1);
     return bad;
 }
 
@@ -666,13 +669,14 @@ static void finish_predrift(sf_sim_t *s)
             bad |= drift_deferred(s, s->si[cd[k]]) | drift_deferred(s, s->sp[cd[k]].j);
     }
     s->predrift_bad = bad;
-    if (s->xn != s->x) {
+    if (s->ghosts) { /* in place, but for the ghosts: the next step fetches them */
+        s->gstaged = s->spar;
+        s->spar ^= 1;
+        s->ghosts_staged = 1;
+    } else if (s->xn != s->x) {
         double *t = s->x;
         s->x = s->xn;
         s->xn = t;
-        t = s->vgh;
-        s->vgh = s->vghn;
-        s->vghn = t;
     }
 }
 
@@ -820,9 +824,10 @@ static int team_steps(sf_sim_t *s, uint64_t *k, uint64_t n, int run)
  * next step then starts with its force loop. In row order the force on node i is
  * complete once row i is done: its springs (i', i) with i' < i come from earlier rows
  * and its springs (i, j) from row i. The drift writes the new positions to xn: with one
- * thread that is x itself (x_i is no longer needed once row i is done); with more, the
- * other buffer, because another thread may read x_i at any time of its loop (a spring
- * to its block). The endpoints of break candidates wait (flags in s->defer): a break
+ * thread that is x itself (x_i is no longer needed once row i is done), and with ghosts
+ * too (other threads read x_i only from its ghost copies, which are double buffered:
+ * sf_sim_ghost.c); without ghosts, the other buffer, because another thread may read
+ * x_i at any time of its loop (a spring to its block). The endpoints of break candidates wait (flags in s->defer): a break
  * changes their force after the loop; they drift in finish_predrift, after the breaks.
  * The results are bitwise those of the separate drift. The AVX2 kernel does the same in
  * a pass over the block's nodes right after its springs (a flat spring loop has no
@@ -858,6 +863,7 @@ static int one_step(sf_sim_t *s, int predrift)
 #pragma omp parallel num_threads(T) if (T > 1)
         step_part(s, omp_get_thread_num(), &plan);
     }
+    s->ghosts_staged = 0; /* the blocks fetched what the last step staged */
     /* a diverged state gets no forces, breaks or energy bookings: they would be inf/NaN */
     if (any_diverged(s)) return diverged_error(s);
     if (fused) serial_forces(s, 1);

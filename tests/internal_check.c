@@ -83,7 +83,8 @@ static void assert_partition_consistent(const sf_sim_t *s)
 }
 
 /* Ghost slot n + g of block B holds node i: g is B's, one export copies i there, and
- * the slot's position is i's, bit for bit. */
+ * the slot's position is i's, bit for bit (between calls nothing is staged: the last
+ * step of a call does not drift ahead). */
 static void assert_ghost_of(const sf_sim_t *s, const sf__block *B, uint32_t g4, uint32_t i)
 {
     ck_assert_uint_eq(g4 % 4, 0);
@@ -93,6 +94,7 @@ static void assert_ghost_of(const sf_sim_t *s, const sf__block *B, uint32_t g4, 
     uint32_t copies = 0;
     for (uint32_t p = 0; p < s->ng; p++) copies += s->ex[p] == ((uint64_t)i << 32 | (s->n + g));
     ck_assert_uint_eq(copies, 1);
+    ck_assert(!s->ghosts_staged);
     ck_assert(memcmp(SF_X(s, s->n + g), SF_X(s, i), 32) == 0);
 }
 
@@ -162,9 +164,12 @@ START_TEST(any_partition_same_bits)
     sf_sim_t *a = sim_n(m, 1, zeta), *b = sim_n(m, T, zeta);
     ck_assert_int_eq(b->nblocks, (int)T);
     uint64_t rng = 12345;
+    uint32_t par_seen = 0;
     for (int call = 0; call < 12; call++) {
-        ck_assert_int_eq(sf_sim_step(a, 25), SF_OK);
-        ck_assert_int_eq(sf_sim_step(b, 25), SF_OK);
+        /* 24 or 25 drifts ahead: the calls end with either staging half next */
+        ck_assert_int_eq(sf_sim_step(a, 25 + (call & 1)), SF_OK);
+        ck_assert_int_eq(sf_sim_step(b, 25 + (call & 1)), SF_OK);
+        par_seen |= 1u << b->spar;
         if (b->ghosts) assert_ghosts_consistent(b); /* the steps kept them current */
         random_partition(b, &rng);
         assert_partition_consistent(b);
@@ -172,6 +177,7 @@ START_TEST(any_partition_same_bits)
         ck_assert(!b->ghosts || (zeta > 0) == (b->vgh != NULL));
         if (b->ghosts) assert_ghosts_consistent(b);
     }
+    ck_assert(!b->ghosts || par_seen == 3);
     ck_assert(memcmp(sf_sim_velocities(a, NULL), sf_sim_velocities(b, NULL), 24 * a->n) == 0);
     assert_same_and_free(a, b, m);
 }
@@ -270,23 +276,25 @@ START_TEST(prefetch_same_bits)
 END_TEST
 
 /* The SIMD kernels give the bits of the scalar loops: simd lowered from what the build
- * chose (1: AVX2) to 0 (scalar), fused kick with the drift ahead, undamped and damped,
- * one and two threads, with the default kick chunks (two per block at most here) and
- * with chunks of 8 springs (_i >= 4: a kick after almost every row). */
+ * chose (1: AVX2) to 0 (scalar) in a one-thread run (with threads the scalar loops
+ * need the second position buffer, which a build with ghosts does not make: the
+ * scalar-only CI build runs them with threads), against the kernels with one and two
+ * threads, fused kick with the drift ahead, undamped and damped, with the default
+ * kick chunks (two per block at most here) and with chunks of 8 springs (_i >= 4: a
+ * kick after almost every row). */
 START_TEST(kernels_same_bits)
 {
     const double zeta = (_i & 2) ? 0.5 : 0.0;
     const uint32_t T = 1 + (uint32_t)(_i & 1);
     sf_mesh_t *m = mesh_n(3000, 47);
-    sf_sim_t *a = sim_n(m, T, zeta), *b = sim_n(m, T, zeta);
+    sf_sim_t *a = sim_n(m, 1, zeta), *b = sim_n(m, T, zeta);
     if (!b->simd) { /* no AVX2 on this CPU: nothing to compare */
         sf_sim_free(a);
         sf_sim_free(b);
         sf_mesh_free(m);
         return;
     }
-    a->simd = 0; /* as on a CPU without AVX2: the scalar loops, which read in place */
-    a->ghosts = 0;
+    a->simd = 0; /* as on a CPU without AVX2: the scalar loops */
     if (_i >= 4) b->kick_chunk = 8;
     ck_assert_int_eq(sf_sim_step(a, 300), SF_OK);
     ck_assert_int_eq(sf_sim_step(b, 300), SF_OK);
