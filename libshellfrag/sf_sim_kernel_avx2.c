@@ -201,6 +201,8 @@ AVX2 int kick_nodes(sf_sim_t *s, uint32_t lo, uint32_t hi, double hkick, int pre
     const __m256d xl = _mm256_set1_pd(s->x_limit), sign = _mm256_set1_pd(-0.0);
     const __m256d zero = _mm256_setzero_pd();
     int bad = 0;
+    /* all lanes of every drifted vector within x_limit so far (one test at the end) */
+    __m256d okv = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
     uint32_t i = lo;
     for (; i < hi && (i & 3); i++) bad |= kick_node(s, i, hkick, predrift);
     for (; i + 4 <= hi; i += 4) {
@@ -247,10 +249,9 @@ AVX2 int kick_nodes(sf_sim_t *s, uint32_t lo, uint32_t hi, double hkick, int pre
             _mm256_store_pd(xq + 12, x3);
             /* |x| <= x_limit, false for NaN as in sf__sim_drift_node (lane 3 is 0) */
 #define SF_OK4(y) _mm256_cmp_pd(_mm256_andnot_pd(sign, y), xl, _CMP_LE_OQ)
-            const __m256d ok = _mm256_and_pd(_mm256_and_pd(SF_OK4(x0), SF_OK4(x1)),
-                                             _mm256_and_pd(SF_OK4(x2), SF_OK4(x3)));
+            okv = _mm256_and_pd(okv, _mm256_and_pd(_mm256_and_pd(SF_OK4(x0), SF_OK4(x1)),
+                                                   _mm256_and_pd(SF_OK4(x2), SF_OK4(x3))));
 #undef SF_OK4
-            bad |= _mm256_movemask_pd(ok) != 0xf;
             _mm256_store_pd(fp, zero);
             _mm256_store_pd(fp + 4, zero);
             _mm256_store_pd(fp + 8, zero);
@@ -261,7 +262,7 @@ AVX2 int kick_nodes(sf_sim_t *s, uint32_t lo, uint32_t hi, double hkick, int pre
         _mm256_storeu_pd(vp + 8, vc);
     }
     for (; i < hi; i++) bad |= kick_node(s, i, hkick, predrift);
-    return bad;
+    return bad | (_mm256_movemask_pd(okv) != 0xf);
 }
 
 /* Springs q .. q+3 (group G: q a multiple of 4) of the block [.., hi) (qend: its end):

@@ -958,6 +958,35 @@ START_TEST(pressure_all_runaway_is_an_error)
 }
 END_TEST
 
+/* A free node sent off at 1.04e6 per step passes the runaway bound (10^6 times the
+ * initial extent, here the corners' mean distance from the origin: 1.12e6) in the
+ * second step, whose drift the first step's force loop does ahead (the vectorised kick of four nodes: node 5 of 8, no
+ * spring, so no break candidate's end that drifts on its own; one and two threads):
+ * that step must stop with SF_EUNSTABLE, not run on over a runaway state. */
+START_TEST(runaway_in_drift_ahead_is_an_error)
+{
+    static const double x[24] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0,
+                                 0, 0, 1, 1, 0, 1, 0, 1, 1, 1, 1, 1};
+    double mm[8] = {1, 1, 1, 1, 1, 1, 1, 1}, kk[3] = {1, 1, 1}, l0[3] = {1, 1, 1};
+    static const uint32_t springs[6] = {0, 1, 2, 3, 4, 6};
+    sf_sim_network net = {.struct_size = sizeof net, .n_nodes = 8, .n_springs = 3,
+                          .positions = x, .masses = mm, .springs = springs,
+                          .rest_lengths = l0, .stiffness = kk};
+    sf_sim_options o = opts();
+    o.zeta = 0;
+    o.dt = 0.01;
+    o.threads = 1 + (uint32_t)_i;
+    sf_sim_t *s = NULL;
+    SF_ASSERT_OK(sf_sim_create_network(&s, &net, &o));
+    double v[24] = {0};
+    v[3 * 5] = 0.6e6 * sqrt(3.0) / o.dt;
+    SF_ASSERT_OK(sf_sim_set_velocities(s, v, 8));
+    SF_ASSERT_RC(sf_sim_step(s, 10), SF_EUNSTABLE);
+    ck_assert_uint_eq(sf_sim_steps(s), 2);
+    sf_sim_free(s);
+}
+END_TEST
+
 /* Two coincident nodes with a rest length: r = 0 makes the force 0 * inf = NaN. */
 START_TEST(nan_force_is_an_error)
 {
@@ -1012,6 +1041,7 @@ Suite *sf_sim_suite(void)
     tcase_add_test(e, bad_files);
     tcase_add_test(e, pressure_all_runaway_is_an_error);
     tcase_add_test(e, nan_force_is_an_error);
+    tcase_add_loop_test(e, runaway_in_drift_ahead_is_an_error, 0, 2);
     suite_add_tcase(s, e);
     return s;
 }
