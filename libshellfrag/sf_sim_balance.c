@@ -10,8 +10,9 @@
  * blocks shared out at run time cost more springs across block boundaries (computed
  * twice, reading the other core's nodes: at N = 23,000, eight blocks have 2046 of them,
  * two blocks about 500) and still balance only to a block. So there is one block per
- * thread, and every SF__BALANCE_EVERY steps the boundaries move toward spring counts
- * proportional to the measured speed of each block's thread. Any partition gives the
+ * thread, and every SF__BALANCE_EVERY steps (sooner at first: SF__BALANCE_FIRST) the
+ * boundaries move toward spring counts proportional to the measured speed of each
+ * block's thread. Any partition gives the
  * same sums (sf_sim_step.c), so results do not depend on it. With each partition comes
  * the layout of the ghost slots (sf_sim_ghost.c: the AVX2 kernels read the other
  * blocks' nodes from packed copies) or, without ghosts, the list of the other
@@ -197,8 +198,12 @@ int sf__sim_partition_equal(sf_sim_t *s)
 void sf__sim_balance(sf_sim_t *s)
 {
     const int nb = s->nblocks;
-    if (nb < 2 || ++s->balance_steps < SF__BALANCE_EVERY) return;
+    if (nb < 2 || ++s->balance_steps < s->balance_window) return;
+    /* what a window's imbalance costs over SF__BALANCE_EVERY steps (the saving below) */
+    const double per_window = (double)SF__BALANCE_EVERY / s->balance_window;
     s->balance_steps = 0;
+    s->balance_window = 2 * s->balance_window < SF__BALANCE_EVERY ? 2 * s->balance_window
+                                                                   : SF__BALANCE_EVERY;
     double speed_sum = 0;
     uint32_t *bnd = malloc(sizeof *bnd * ((size_t)nb + 1));
     double *speed = malloc(sizeof *speed * (size_t)nb);
@@ -213,7 +218,8 @@ void sf__sim_balance(sf_sim_t *s)
     /* move each boundary halfway to the spring count the speeds ask for (measurements
      * of 50 steps are noisy), and only if some boundary moves by 0.2% of the springs
      * and it pays: halfway saves about half of the time the slowest block kept the
-     * others waiting in the last window (its busy time above the mean), which must
+     * others waiting in the last window (its busy time above the mean; scaled to
+     * SF__BALANCE_EVERY steps for the shorter first windows), which must
      * exceed what the last re-partition took (one pass over all springs, then the
      * cross springs only: in a step ~0.15 ms at N = 23,000, one or two steps' time;
      * ~2 ms at 10^6, a quarter step) */
@@ -238,7 +244,7 @@ void sf__sim_balance(sf_sim_t *s)
         for (int b = nb - 1; b > 0 && bnd[b] >= bnd[b + 1]; b--) bnd[b] = bnd[b + 1] - 1;
     }
     /* out of memory (or of ghost slots): the old one stays */
-    if (moved && 0.5 * (max_busy - mean_busy) > s->part_cost) {
+    if (moved && 0.5 * (max_busy - mean_busy) * per_window > s->part_cost) {
         const double t0 = omp_get_wtime();
         if (sf__sim_partition(s, bnd) == SF_OK) s->part_cost = omp_get_wtime() - t0;
     }

@@ -111,7 +111,9 @@ struct sf_sim {
      * of the cores (sf_sim_balance.c). Thread t does block t (the same every step, so
      * its data stay in its core's caches), then any block not yet taken. */
     int nblocks;
-    uint32_t balance_steps; /* steps since the last re-partition */
+    uint32_t balance_steps;  /* steps since the last balance check */
+    uint32_t balance_window; /* steps between checks: SF__BALANCE_FIRST, doubling up to
+                                SF__BALANCE_EVERY */
     double part_cost;       /* seconds the last re-partition by sf__sim_balance took */
     atomic_uint *claim; /* [3][nthreads] blocks taken of each thread's share, per phase */
     /* the step team (sf_sim_step.c, team_steps): a parallel region over many steps in
@@ -256,7 +258,12 @@ struct sf_sim {
     size_t n_pvd, cap_pvd;
 };
 
+/* The blocks' balance is checked after SF__BALANCE_FIRST steps, then after twice as
+ * many each time up to every SF__BALANCE_EVERY steps: the equal first partition can
+ * be far off (N = 10^6, two threads: one block 56% slower than the other in the first
+ * 50 steps, a quarter of the benchmark's run), and a boundary moves halfway a check. */
 #define SF__BALANCE_EVERY 50
+#define SF__BALANCE_FIRST 8
 
 /* Node i's position in the internal [n][4] array y (s->x, s->xn, s->xprev). */
 #define SF_X4(y, i) ((y) + 4 * (size_t)(i))
@@ -337,7 +344,7 @@ void sf__sim_ghost_fetch(const sf_sim_t *s, const sf__block *B);
 void sf__team_wait(sf_sim_t *s, const sf__team_flag *f, unsigned v);
 void sf__team_post(sf_sim_t *s, sf__team_flag *f, unsigned v);
 void sf__team_sync(sf_sim_t *s);
-/* Called before each step: every SF__BALANCE_EVERY steps, move the boundaries toward
+/* Called before each step: every s->balance_window steps, move the boundaries toward
  * the speeds measured in the blocks' busy times. */
 void sf__sim_balance(sf_sim_t *s);
 /* Derived per-spring data (sp_on) from the records, after they were set wholesale

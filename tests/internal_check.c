@@ -333,6 +333,25 @@ START_TEST(sort_u64_matches_qsort)
 }
 END_TEST
 
+/* The balance checks come after 8, 16 and 32 steps, then every 50. */
+START_TEST(balance_windows_grow)
+{
+    sf_mesh_t *m = mesh_n(3000, 37);
+    sf_sim_t *s = sim_n(m, 2, 0.0);
+    const uint32_t expect[5] = {SF__BALANCE_FIRST, 16, 32, SF__BALANCE_EVERY, SF__BALANCE_EVERY};
+    for (int w = 0; w < 4; w++) {
+        ck_assert_uint_eq(s->balance_window, expect[w]);
+        for (uint32_t k = 0; k < expect[w]; k++) {
+            ck_assert_uint_eq(s->balance_window, expect[w]); /* no check before the window ends */
+            sf__sim_balance(s);
+        }
+        ck_assert_uint_eq(s->balance_window, expect[w + 1]);
+    }
+    sf_sim_free(s);
+    sf_mesh_free(m);
+}
+END_TEST
+
 /* A block whose thread took twice as long per spring gets fewer springs: halfway from
  * the equal split (1/2 of the springs) to the split the speeds ask for (1/3); and only
  * when the imbalance costs more than a re-partition. */
@@ -340,6 +359,8 @@ START_TEST(balance_follows_speeds)
 {
     sf_mesh_t *m = mesh_n(3000, 37);
     sf_sim_t *s = sim_n(m, 2, 0.0);
+    ck_assert_uint_eq(s->balance_window, SF__BALANCE_FIRST);
+    s->balance_window = SF__BALANCE_EVERY; /* the steady window (after the first ones) */
     const double ne = (double)s->ne;
     ck_assert_double_eq_tol((double)s->row[s->blk[1].lo], 0.5 * ne, 0.01 * ne);
     for (int k = 0; k < SF__BALANCE_EVERY; k++) {
@@ -408,6 +429,7 @@ int main(void)
     tcase_add_loop_test(c, any_partition_same_bits, 0, 4);
     tcase_add_loop_test(c, pressure_triangles_by_block, 0, 4);
     tcase_add_test(c, balance_follows_speeds);
+    tcase_add_test(c, balance_windows_grow);
     tcase_add_loop_test(c, sort_u64_matches_qsort, 0, 3);
     tcase_add_test(c, team_of_one_same_bits);
     tcase_add_loop_test(c, prefetch_same_bits, 0, 8);
