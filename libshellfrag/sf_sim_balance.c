@@ -154,7 +154,7 @@ int sf__sim_partition(sf_sim_t *s, const uint32_t *bnd)
         if (!s->ghosts) total_rem += remote_nodes(s, B, cross, s->rem + total_rem);
         B->rem_hi = (uint32_t)total_rem;
     }
-    if (s->ghosts) sf__sim_ghost_apply(s, keys, ex, nk, cross, m);
+    if (s->ghosts) sf__sim_ghost_apply(s, keys, ex, nk, cross);
     free(s->cross);
     s->cross = cross;
     s->n_cross = m;

@@ -104,7 +104,7 @@ uint64_t *sf__sim_ghost_exports(const sf_sim_t *s, const uint64_t *keys, uint32_
 }
 
 void sf__sim_ghost_apply(sf_sim_t *s, const uint64_t *keys, const uint64_t *ex, uint32_t nk,
-                         const uint32_t *cross, uint32_t m)
+                         const uint32_t *cross)
 {
     const uint32_t n = s->n;
     s->ng = nk;
@@ -127,7 +127,6 @@ void sf__sim_ghost_apply(sf_sim_t *s, const uint64_t *keys, const uint64_t *ex, 
         for (uint32_t p = B->in_lo; p < B->in_hi; p++)
             s->in_g[p] = 4 * (n + slot_of(keys, B->g_lo, B->g_hi, b, s->si[s->in_sp[p]]));
     }
-    (void)m;
     memcpy(s->ex, ex, sizeof *ex * nk);
     for (int b = 0; b < s->nblocks; b++) {
         s->blk[b].ex_lo = export_at(s, s->blk[b].lo);

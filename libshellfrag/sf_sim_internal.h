@@ -332,7 +332,7 @@ int sf__sim_ghost_keys(const sf_sim_t *s, const uint32_t *bnd, const uint32_t *c
                        uint64_t **keys, uint32_t *nk);
 uint64_t *sf__sim_ghost_exports(const sf_sim_t *s, const uint64_t *keys, uint32_t nk);
 void sf__sim_ghost_apply(sf_sim_t *s, const uint64_t *keys, const uint64_t *ex, uint32_t nk,
-                         const uint32_t *cross, uint32_t m);
+                         const uint32_t *cross);
 void sf__sim_ghost_export(const sf_sim_t *s, const sf__block *B, int staged);
 void sf__sim_ghost_export_node(const sf_sim_t *s, uint32_t i, int staged);
 void sf__sim_ghost_export_all(sf_sim_t *s);

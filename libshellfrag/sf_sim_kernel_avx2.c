@@ -87,9 +87,10 @@ AVX2 void add_pair(double *f, uint32_t a4, uint32_t j4, uint32_t hi4, __m256d gd
 
 /* Prefetch x_j and f_j of the four springs SF__AHEAD springs ahead (or of the current
  * ones near the end: e4 must stay inside the array), of two of them (lanes 0 and 2)
- * unless all, and the records of the springs SF__SG_AHEAD beyond. At N = 10^6 the far ends j of the rows miss the caches (7.5 -> 4.6 ns per
- * spring-step with two lanes; all four another 8-9% faster, in-process A/B, 1 and 2
- * threads; at 300,000 4-8%; at 100,000 2% slower). s->prefetch chooses (sf_sim_build.c:
+ * unless all, and the records of the springs SF__SG_AHEAD beyond. At N = 10^6 the far
+ * ends j of the rows miss the caches (7.5 -> 4.6 ns per spring-step with two lanes; all
+ * four another 8-9% faster, in-process A/B, 1 and 2 threads; at 300,000 4-8%; at
+ * 100,000 2% slower). s->prefetch chooses (sf_sim_build.c:
  * none below SF__PREFETCH_NODES, all four from SF__PREFETCH_ALL_NODES on). */
 #define SF__AHEAD 160
 /* and the spring records SF__SG_AHEAD springs beyond: the loads of e4 SF__AHEAD springs
@@ -98,9 +99,7 @@ AVX2 void add_pair(double *f, uint32_t a4, uint32_t j4, uint32_t hi4, __m256d gd
  * hardware's stream prefetch does not run that far ahead). In one process, taking
  * turns, one thread: 128 springs beyond 25% faster, 256 another 4%, 512 as 128; two
  * threads (128) 7-10% faster. */
-#ifndef SF__SG_AHEAD
 #define SF__SG_AHEAD 256
-#endif
 AVX2 void prefetch_ends(const double *x, const double *f, const sf__sgroup *sg, uint32_t q,
                         uint32_t qend, int all)
 {
