@@ -169,10 +169,11 @@ void sf__sim_ghost_export_all(sf_sim_t *s)
     s->ghosts_staged = 0; /* newer than anything staged */
 }
 
-void sf__sim_ghost_fetch(const sf_sim_t *s, const sf__block *B)
+int sf__sim_ghost_fetch(const sf_sim_t *s, const sf__block *B)
 {
-    if (!s->ghosts_staged || B->g_hi == B->g_lo) return;
+    if (!s->ghosts_staged || B->g_hi == B->g_lo) return 0;
     const size_t g = s->n + B->g_lo, k = B->g_hi - B->g_lo, h = s->gcap * (1 + (size_t)s->gstaged);
     memcpy(SF_X(s, g), SF_X(s, g + h), 4 * sizeof *s->x * k);
     if (s->vgh) memcpy(s->vgh + 3 * (g - s->n), s->vgh + 3 * (g - s->n + h), 3 * sizeof *s->vgh * k);
+    return 1;
 }

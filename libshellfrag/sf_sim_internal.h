@@ -337,8 +337,9 @@ void sf__sim_ghost_export(const sf_sim_t *s, const sf__block *B, int staged);
 void sf__sim_ghost_export_node(const sf_sim_t *s, uint32_t i, int staged);
 void sf__sim_ghost_export_all(sf_sim_t *s);
 /* Block B's ghost slots from the staging half the last step's drifts ahead wrote (its
- * own thread, before its force loop), if they did (s->ghosts_staged). */
-void sf__sim_ghost_fetch(const sf_sim_t *s, const sf__block *B);
+ * own thread, before its force loop), if they did (s->ghosts_staged); 1 if it copied
+ * (the slots are then in this core's cache). */
+int sf__sim_ghost_fetch(const sf_sim_t *s, const sf__block *B);
 /* The step team (sf_sim_team.c): wait until flag f is v; set it to v (waking sleepers);
  * a barrier of the s->team threads of the team. */
 void sf__team_wait(sf_sim_t *s, const sf__team_flag *f, unsigned v);

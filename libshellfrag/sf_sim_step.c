@@ -538,8 +538,10 @@ static void block_forces(sf_sim_t *s, int b, double hkick, int predrift)
      * all their cache misses at once: the first are needed right away (incoming
      * springs), the others at the block's end */
     for (uint32_t p = B->rem_lo; p < B->rem_hi; p++) __builtin_prefetch(SF_X(s, s->rem[p]), 0, 3);
-    if (s->ghosts) sf__sim_ghost_fetch(s, B); /* what the last step's drifts ahead staged */
-    for (uint32_t g = B->g_lo; g < B->g_hi; g += 2) __builtin_prefetch(SF_X(s, s->n + g), 0, 3);
+    /* what the last step's drifts ahead staged; else the ghost slots were written by
+     * the other cores (block_drift, export_all): their misses at once */
+    if (!(s->ghosts && sf__sim_ghost_fetch(s, B)))
+        for (uint32_t g = B->g_lo; g < B->g_hi; g += 2) __builtin_prefetch(SF_X(s, s->n + g), 0, 3);
     if (s->c && hkick != 0.0 && predrift) B->n_cand = block_springs(s, B, 1, hkick, 1);
     else if (s->c && hkick != 0.0) B->n_cand = block_springs(s, B, 1, hkick, 0);
     else if (s->c) B->n_cand = block_springs(s, B, 1, 0.0, 0);
@@ -827,7 +829,8 @@ static int team_steps(sf_sim_t *s, uint64_t *k, uint64_t n, int run)
  * thread that is x itself (x_i is no longer needed once row i is done), and with ghosts
  * too (other threads read x_i only from its ghost copies, which are double buffered:
  * sf_sim_ghost.c); without ghosts, the other buffer, because another thread may read
- * x_i at any time of its loop (a spring to its block). The endpoints of break candidates wait (flags in s->defer): a break
+ * x_i at any time of its loop (a spring to its block). The endpoints of break
+ * candidates wait (flags in s->defer): a break
  * changes their force after the loop; they drift in finish_predrift, after the breaks.
  * The results are bitwise those of the separate drift. The AVX2 kernel does the same in
  * a pass over the block's nodes right after its springs (a flat spring loop has no
