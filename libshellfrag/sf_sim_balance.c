@@ -181,7 +181,9 @@ void sf__sim_equal_bounds(const sf_sim_t *s, uint32_t *bnd)
 {
     const int nb = s->nblocks;
     bnd[0] = 0;
-    for (int b = 1; b < nb; b++) bnd[b] = node_at_spring(s, (uint64_t)s->ne * (uint64_t)b / (uint64_t)nb);
+    /* the springs in the rows (the broken ones of the tail are not computed) */
+    const uint64_t active = s->row[s->n];
+    for (int b = 1; b < nb; b++) bnd[b] = node_at_spring(s, active * (uint64_t)b / (uint64_t)nb);
     bnd[nb] = s->n;
 }
 
@@ -230,16 +232,17 @@ void sf__sim_balance(sf_sim_t *s)
     }
     int moved = 0;
     if (ok) {
+        const double active = (double)s->row[s->n]; /* not the tail (sf_sim_compact.c) */
         double cum = 0;
         bnd[0] = 0;
         bnd[nb] = s->n;
         for (int b = 1; b < nb; b++) {
             cum += speed[b - 1];
             const double old = (double)s->row[s->blk[b].lo];
-            const double target = 0.5 * (old + (double)s->ne * cum / speed_sum);
+            const double target = 0.5 * (old + active * cum / speed_sum);
             bnd[b] = node_at_spring(s, (uint64_t)target);
             if (bnd[b] <= bnd[b - 1]) bnd[b] = bnd[b - 1] + 1; /* nonempty blocks */
-            if (fabs(target - old) > 0.002 * s->ne) moved = 1;
+            if (fabs(target - old) > 0.002 * active) moved = 1;
         }
         for (int b = nb - 1; b > 0 && bnd[b] >= bnd[b + 1]; b--) bnd[b] = bnd[b + 1] - 1;
     }

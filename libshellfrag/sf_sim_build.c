@@ -426,6 +426,7 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
     s->prefetch = n >= SF__PREFETCH_ALL_NODES ? 2 : n >= SF__PREFETCH_NODES;
     s->kick_chunk = s->nthreads > 1 ? UINT32_MAX : SF__KICK_CHUNK; /* see SF__KICK_CHUNK */
     s->balance_window = SF__BALANCE_FIRST;
+    s->compact_min = SF__COMPACT_MIN;
     s->t_last_break = 0;
     sf__sim_springs_changed(s);
     sf__sim_compute_forces(s, 0);

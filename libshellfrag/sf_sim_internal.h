@@ -12,7 +12,8 @@
 /*
  * Springs are stored in "row" order: sorted by (i, j) with i < j, so the springs of
  * node i are the contiguous range row[i] .. row[i+1]-1 and the spring's index in that
- * order is its internal id. The data the force loop reads, ends and parameters, come in
+ * order is its internal id. Compaction (sf_sim_compact.c) moves broken springs out of
+ * the rows to a tail row[n] .. ne-1, renumbering the springs. The data the force loop reads, ends and parameters, come in
  * groups of four consecutive springs (sf__sgroup, "array of structures of arrays"): the
  * SIMD kernels load the four values of a parameter with one aligned vector load, and
  * the whole loop reads one stream through one pointer (three registers fewer than
@@ -64,6 +65,12 @@ typedef struct sf__sgroup {
  * Separate runs: 1,024-8,192 springs alike, 256 2-5% slower, 64 and fewer slower than
  * no chunks. */
 #define SF__KICK_CHUNK 4096u
+
+/* Compaction (sf_sim_compact.c): the broken springs leave the rows once they are a
+ * SF__COMPACT_SHARE-th of the springs there and at least s->compact_min
+ * (SF__COMPACT_MIN; tests lower it). */
+#define SF__COMPACT_SHARE 32u
+#define SF__COMPACT_MIN 64u
 
 typedef struct sf__break {
     uint64_t step;
@@ -238,6 +245,7 @@ struct sf_sim {
     uint32_t kick_chunk; /* the AVX2 kernels' fused kick follows the springs in chunks of
                             this many (a multiple of 4: SF__KICK_CHUNK with one thread,
                             UINT32_MAX, no chunks, with more; tests lower it) */
+    uint32_t compact_min; /* see SF__COMPACT_MIN */
     int predrifted;    /* the last step also did the next one's first half kick and
                           drift of every node (one_step) */
     int predrift_bad;  /* and a node diverged in that drift: the next step reports it */
@@ -348,6 +356,11 @@ void sf__team_sync(sf_sim_t *s);
 /* Called before each step: every s->balance_window steps, move the boundaries toward
  * the speeds measured in the blocks' busy times. */
 void sf__sim_balance(sf_sim_t *s);
+/* Compaction (sf_sim_compact.c): whether it is due (checked before each step, when no
+ * deferred drift or fresh break is pending); the broken springs of the rows to the
+ * tail (SF_ENOMEM: nothing moved). Results do not change. */
+int sf__sim_compact_due(const sf_sim_t *s);
+int sf__sim_compact(sf_sim_t *s);
 /* Derived per-spring data (sp_on) from the records, after they were set wholesale
  * (build, checkpoint load). */
 void sf__sim_springs_changed(sf_sim_t *s);

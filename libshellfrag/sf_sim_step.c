@@ -850,7 +850,10 @@ static int one_step(sf_sim_t *s, int predrift)
     s->t = (double)s->steps * s->dt;
     s->predrifted = 0;
     if (drifted && s->predrift_bad) return diverged_error(s); /* this step's drift */
-    sf__sim_balance(s); /* no deferred drift is pending here */
+    /* no deferred drift or fresh break is pending here; out of memory the broken
+     * springs just stay in the rows */
+    if (sf__sim_compact_due(s)) (void)sf__sim_compact(s);
+    sf__sim_balance(s);
     /* Few synchronisation points per step: a start and an end when the kick is fused
      * and the last step drifted ahead (the breaks are then applied after the end); a
      * barrier after the drift when it did not; otherwise one more barrier and a

@@ -1,14 +1,17 @@
 /*
  * Check suite for library internals that the public API cannot reach: the thread-block
  * partition (sf_sim_balance.c) with its ghost slots (sf_sim_ghost.c) and triangle lists,
- * the sharing out of blocks (sf_sim_step.c), the kernels
+ * the sharing out of blocks (sf_sim_step.c), the compaction of broken springs
+ * (sf_sim_compact.c), the kernels
  * against each other and their prefetches (sf_sim_kernel_avx2.c). Linked against the static library, whose hidden
  * symbols an executable can still link to. Run by `make check-c`.
  */
 #include <check.h>
 #include <omp.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "sf_sim_internal.h"
 #include "shellfrag/sf_mesh.h"
@@ -45,8 +48,9 @@ static int listed(const sf_sim_t *s, uint32_t lo, uint32_t hi, uint32_t i)
 }
 
 /* The cross springs, the incoming springs of every block and its other-block nodes (the
- * prefetch list: exactly the nodes of other blocks it reads), recomputed by brute
- * force. */
+ * prefetch list: at least the nodes of other blocks it reads; after a compaction it may
+ * hold more until the next re-partition), recomputed by brute force from the springs
+ * in the rows. */
 static void assert_partition_consistent(const sf_sim_t *s)
 {
     ck_assert_uint_eq(s->blk[0].lo, 0);
@@ -65,7 +69,7 @@ static void assert_partition_consistent(const sf_sim_t *s)
         ck_assert_uint_lt(B->lo, B->hi);
         if (b > 0) ck_assert_uint_eq(B->lo, s->blk[b - 1].hi);
         ck_assert_uint_eq(B->in_lo, k);
-        for (uint32_t q = 0; q < s->ne; q++)
+        for (uint32_t q = 0; q < s->row[s->n]; q++) /* not the tail (sf_sim_compact.c) */
             if (s->si[q] < B->lo && s->sp[q].j >= B->lo && s->sp[q].j < B->hi) {
                 ck_assert_uint_lt(k, B->in_hi);
                 ck_assert_uint_eq(s->in_sp[k++], q);
@@ -74,7 +78,7 @@ static void assert_partition_consistent(const sf_sim_t *s)
         if (s->ghosts) continue; /* assert_ghosts_consistent */
         for (uint32_t p = B->rem_lo; p < B->rem_hi; p++)
             ck_assert(s->rem[p] < B->lo || s->rem[p] >= B->hi);
-        for (uint32_t q = 0; q < s->ne; q++) {
+        for (uint32_t q = 0; q < s->row[s->n]; q++) {
             const uint32_t i = s->si[q], j = s->sp[q].j;
             if (i >= B->lo && i < B->hi && j >= B->hi) ck_assert(listed(s, B->rem_lo, B->rem_hi, j));
             if (j >= B->lo && j < B->hi && i < B->lo) ck_assert(listed(s, B->rem_lo, B->rem_hi, i));
@@ -421,6 +425,160 @@ START_TEST(full_break_log_stops_within_a_step)
 }
 END_TEST
 
+
+/* Spring q joins nodes a and b. */
+static void assert_joins(const sf_sim_t *s, uint32_t q, uint32_t a, uint32_t b)
+{
+    ck_assert_uint_lt(q, s->ne);
+    ck_assert_uint_eq(s->si[q], a < b ? a : b);
+    ck_assert_uint_eq(s->sp[q].j, a < b ? b : a);
+}
+
+/* A compaction now (sf_sim_compact.c; between calls, as between steps, nothing is
+ * pending), then: the rows hold the intact springs in (i, j) order, the tail the broken
+ * ones as broken records (k = 0, lcrit = +inf, in-place ends); every id held elsewhere
+ * names the same spring as before: int_of, the triangles' springs, the hinges',
+ * per-spring arrays that follow their spring. */
+static void compact_and_check(sf_sim_t *s)
+{
+    ck_assert_int_eq(sf__sim_compact(s), SF_OK);
+    const uint32_t active = s->row[s->n];
+    ck_assert_uint_eq(s->ne - active, s->n_broken); /* all broken ones in the tail */
+    ck_assert_uint_eq(s->row[0], 0);
+    for (uint32_t i = 0; i < s->n; i++) {
+        ck_assert_uint_le(s->row[i], s->row[i + 1]);
+        for (uint32_t q = s->row[i]; q < s->row[i + 1]; q++) {
+            ck_assert_uint_eq(s->si[q], i);
+            ck_assert_uint_gt(s->sp[q].j, q > s->row[i] ? s->sp[q - 1].j : i);
+        }
+    }
+    for (uint32_t q = 0; q < s->ne; q++) {
+        const int broken = s->broken[s->sp[q].ext];
+        ck_assert_int_eq(broken, q >= active);
+        ck_assert_uint_eq(s->int_of[s->sp[q].ext], q);
+        if (s->sp_on) ck_assert_int_eq(s->sp_on[q], !broken);
+        if (!broken) continue;
+        ck_assert(SF_SK(s, q) == 0 && SF_SLC(s, q) == INFINITY);
+        ck_assert_uint_eq(s->sg[q >> 2].e4[2 * (q & 3)], 4 * s->si[q]);
+        ck_assert_uint_eq(s->sg[q >> 2].e4[2 * (q & 3) + 1], 4 * s->sp[q].j);
+        if (s->c) ck_assert(s->c[q] == 0);
+    }
+    for (uint32_t t = 0; t < s->nt; t++)
+        for (int e = 0; e < 3; e++)
+            assert_joins(s, s->tri_sp[3 * t + e], s->tri[3 * t + e], s->tri[3 * t + (e + 1) % 3]);
+    for (uint32_t h = 0; h < s->nh; h++) {
+        assert_joins(s, s->hs[h], s->hv[4 * h], s->hv[4 * h + 1]);
+        ck_assert_uint_eq(s->hinge_of[s->hs[h]], h);
+        for (int w = 0; w < 2; w++) {
+            const uint32_t t = s->sp_tri[2 * s->hs[h] + w], *T = s->tri + 3 * t;
+            ck_assert_uint_lt(t, s->nt);
+            for (int v = 0; v < 2; v++) {
+                const uint32_t a = s->hv[4 * h + v];
+                ck_assert(T[0] == a || T[1] == a || T[2] == a);
+            }
+        }
+    }
+    assert_partition_consistent(s);
+    if (s->ghosts) assert_ghosts_consistent(s);
+}
+
+/* The broken springs leave the rows without changing a bit: runs that compact when
+ * due (compact_min 1: the share of the rows' springs alone decides) and between
+ * every other call against runs that never do, one and two threads, undamped and damped, plain, with hinges (bending, the
+ * combined criterion), with pressure on the intact triangles; the invariants after
+ * each call, also with a re-partition in between. */
+START_TEST(compaction_same_bits)
+{
+    const uint32_t T = 1 + (uint32_t)(_i & 1);
+    const double zeta = (_i & 2) ? 0.5 : 0.0;
+    const int variant = _i >> 2; /* 0 plain, 1 bending, 2 pressure */
+    sf_mesh_t *m = mesh_n(2000, 53);
+    sf_sim_options o;
+    ck_assert_int_eq(SF_SIM_OPTIONS_DEFAULT(&o), SF_OK);
+    o.v0 = variant == 2 ? 0.0 : 0.06;
+    o.zeta = zeta;
+    o.threads = T;
+    o.threshold_rule = SF_THRESHOLD_UNIFORM;
+    if (variant == 1) {
+        o.bending = 1;
+        o.thickness = 0.05;
+        o.theta_c = 0.05;
+    }
+    if (variant == 2) {
+        o.p0 = 0.1; /* membrane strain 0.05: it breaks */
+        o.pressure_mode = SF_PRESSURE_INTACT;
+    }
+    sf_sim_t *a = NULL, *b = NULL;
+    ck_assert_int_eq(sf_sim_create(&a, m, &o), SF_OK);
+    ck_assert_int_eq(sf_sim_create(&b, m, &o), SF_OK);
+    a->compact_min = UINT32_MAX;
+    b->compact_min = 1;
+    uint64_t rng = 777;
+    int due_seen = 0; /* a compaction before any of ours */
+    for (int call = 0; call < 8; call++) {
+        ck_assert_int_eq(sf_sim_step(a, 60), SF_OK);
+        ck_assert_int_eq(sf_sim_step(b, 60), SF_OK);
+        ck_assert_uint_eq(a->row[a->n], a->ne);
+        due_seen |= b->row[b->n] < b->ne;
+        if (call & 1) compact_and_check(b); /* also between the due ones */
+        if (call == 4 && T > 1) random_partition(b, &rng);
+    }
+    ck_assert(due_seen);
+    compact_and_check(b);
+    sf_sim_energy ea = {.struct_size = sizeof ea}, eb = {.struct_size = sizeof eb};
+    ck_assert_int_eq(sf_sim_get_energy(a, &ea), SF_OK);
+    ck_assert_int_eq(sf_sim_get_energy(b, &eb), SF_OK);
+    ck_assert(memcmp(&ea, &eb, sizeof ea) == 0);
+    ck_assert(memcmp(sf_sim_velocities(a, NULL), sf_sim_velocities(b, NULL), 24 * a->n) == 0);
+    const size_t nl = sf_sim_n_broken(a);
+    sf_sim_break *la = calloc(nl + 1, sizeof *la), *lb = calloc(nl + 1, sizeof *lb);
+    size_t ka = 0, kb = 0;
+    ck_assert_int_eq(sf_sim_copy_breaks(a, la, nl + 1, &ka), SF_OK);
+    ck_assert_int_eq(sf_sim_copy_breaks(b, lb, nl + 1, &kb), SF_OK);
+    ck_assert_uint_eq(ka, kb);
+    ck_assert(memcmp(la, lb, sizeof *la * ka) == 0);
+    free(la);
+    free(lb);
+    assert_same_and_free(a, b, m);
+}
+END_TEST
+
+/* A checkpoint of a compacted state resumes bitwise (the loaded one has its broken
+ * springs in the rows until it compacts), also against a run that never compacts. */
+START_TEST(compaction_checkpoint_resumes)
+{
+    sf_mesh_t *m = mesh_n(2000, 59);
+    sf_sim_t *a = sim_n(m, 1 + (uint32_t)_i, 0.0), *c = sim_n(m, 1 + (uint32_t)_i, 0.0);
+    a->compact_min = 1;
+    c->compact_min = UINT32_MAX;
+    ck_assert_int_eq(sf_sim_step(a, 300), SF_OK);
+    ck_assert_int_eq(sf_sim_step(c, 300), SF_OK);
+    ck_assert_uint_lt(a->row[a->n], a->ne); /* it compacted when due */
+    compact_and_check(a);
+    const char *dir = getenv("TMPDIR");
+    char path[512];
+    snprintf(path, sizeof path, "%s/sf-internal-XXXXXX", dir ? dir : "/tmp");
+    const int fd = mkstemp(path);
+    ck_assert_int_ge(fd, 0);
+    close(fd);
+    ck_assert_int_eq(sf_sim_save(a, path), SF_OK);
+    sf_sim_t *b = NULL;
+    ck_assert_int_eq(sf_sim_load(&b, path), SF_OK);
+    unlink(path);
+    ck_assert_uint_eq(b->row[b->n], b->ne);
+    b->compact_min = 1;
+    ck_assert_int_eq(sf_sim_step(a, 200), SF_OK);
+    ck_assert_int_eq(sf_sim_step(b, 200), SF_OK);
+    ck_assert_int_eq(sf_sim_step(c, 200), SF_OK);
+    ck_assert_uint_lt(b->row[b->n], b->ne);
+    compact_and_check(b);
+    ck_assert(memcmp(sf_sim_positions(a, NULL), sf_sim_positions(c, NULL), 24 * a->n) == 0);
+    sf_sim_free(c);
+    ck_assert(memcmp(sf_sim_velocities(a, NULL), sf_sim_velocities(b, NULL), 24 * a->n) == 0);
+    assert_same_and_free(a, b, m);
+}
+END_TEST
+
 int main(void)
 {
     Suite *su = suite_create("internal");
@@ -435,6 +593,8 @@ int main(void)
     tcase_add_loop_test(c, prefetch_same_bits, 0, 8);
     tcase_add_loop_test(c, kernels_same_bits, 0, 8);
     tcase_add_loop_test(c, full_break_log_stops_within_a_step, 0, 2);
+    tcase_add_loop_test(c, compaction_same_bits, 0, 12);
+    tcase_add_loop_test(c, compaction_checkpoint_resumes, 0, 2);
     suite_add_tcase(su, c);
     SRunner *r = srunner_create(su);
     srunner_run_all(r, CK_NORMAL);
