@@ -6,10 +6,17 @@
  * fragmenting shell ends with a large part of its springs broken (the benchmark's run
  * at N = 23,000: 28% after its 2,000 steps, 19% on average over them), and the
  * relaxation after the fragmentation runs for many more steps. So when the broken
- * springs still in the rows reach a sixteenth of them (SF__COMPACT_SHARE, and at least
+ * springs still in the rows reach a 32nd of them (SF__COMPACT_SHARE, and at least
  * s->compact_min), one pass moves the intact springs down, in the same order, and the
  * broken ones to a tail after row[n]: no force loop reads it, the energy, the
  * checkpoint and the output still see it (their loops run over all ne springs).
+ * The pass takes ~0.7 ms at N = 23,000 (moving the records: about the traffic of its
+ * ~5 MB), 45-100 ms at 10^6, a few steps' time. With broken springs accumulating at b
+ * a step, compacting every tau steps costs C / tau + b tau t / 2 a step (t: the time of
+ * a spring in the loop), least at b tau = sqrt(2 C b / t): ~2,500 springs, about a
+ * 27th, for the benchmark's fragmenting run at N = 23,000 on one thread. (Two threads
+ * halve t, but the pass, serial, takes twice as long there, its data in two cores'
+ * caches: 16ths instead of 32nds measured alike, in one process taking turns.)
  *
  * Results do not change, bit for bit: every force is the same sum in the same order
  * without terms that were exact zeros (a broken spring's k and dashpot c are 0, so its
