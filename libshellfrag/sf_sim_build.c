@@ -354,7 +354,10 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
     }
     if (opt->p0 > 0) {
         if (!nt) { rc = sf__fail(NULL, SF_EINVAL, "p0=%g needs triangles (network has none)", opt->p0); goto fail; }
-        ALLOC(s->xprev, 4 * (size_t)n); /* [n][4], as x */
+        /* [n][4], as x, and as aligned: the AVX2 pressure loads its rows */
+        s->xprev = aligned_alloc(64, (sizeof *s->xprev * 4 * (size_t)n + 63) / 64 * 64);
+        if (!s->xprev) goto nomem;
+        memset(s->xprev, 0, sizeof *s->xprev * 4 * (size_t)n);
         ALLOC(s->sp_on, ne);
         if (s->nthreads > 1) { /* the threads' pressure passes (sf_sim_step.c team_forces) */
             ALLOC(s->tri_fv, 3 * (size_t)nt); ALLOC(s->tri_w, nt); ALLOC(s->btri, nt);

@@ -238,6 +238,17 @@ static void area_vector(const double *a, const double *b, const double *c, doubl
     n[2] = 0.5 * (u[0] * w[1] - u[1] * w[0]);
 }
 
+/* Triangle t's flags: whether it is loaded now (sets its on flag, returns it), and in
+ * *ends, if it moved loaded at either end of the step (advanced), at how many of the
+ * two it was loaded (its work's weight), else 0. */
+ALWAYS_INLINE int tri_flags(sf_sim_t *s, uint32_t t, int advanced, int *ends)
+{
+    const int on = pressure_on(s, t), was_on = s->tri_on[t];
+    s->tri_on[t] = (uint8_t)on;
+    *ends = advanced && (on || was_on) ? on + was_on : 0;
+    return on;
+}
+
 /* The pressure of triangle t: sets its on flag, returns it; fv = P0 n / 3 (the force on
  * each vertex) where on, *w its term of the pressure work (0 where it was and is
  * unloaded: adds nothing, as the work's sum is never -0). When the nodes moved from
@@ -245,21 +256,21 @@ static void area_vector(const double *a, const double *b, const double *c, doubl
  * linearly): the area vector is quadratic along the path (Simpson is exact) and the
  * centroid moves straight (by the sum of the vertex moves / 3), so on a closed surface
  * the sum is exactly P0 * (V(t+dt) - V(t)). Divisions are few on purpose: at about 5
- * cycles each they were most of a pressure step (21 per triangle; now 4). */
+ * cycles each they were most of a pressure step (21 per triangle; now 4). The AVX2
+ * version (sf_sim_pressure_avx2.c, tri_pressure4) does these operations in each lane. */
 ALWAYS_INLINE int tri_pressure(sf_sim_t *s, uint32_t t, int advanced, double fv[3], double *w)
 {
     const double P = s->opt.p0;
     const double *restrict x = s->x, *restrict xp = s->xprev;
     const uint32_t *v = s->tri + 3 * t;
-    const int on = pressure_on(s, t), was_on = s->tri_on[t];
-    const int moved_on = advanced && (on || was_on);
-    s->tri_on[t] = (uint8_t)on;
+    int ends;
+    const int on = tri_flags(s, t, advanced, &ends);
     *w = 0.0;
-    if (!on && !moved_on) return 0;
+    if (!on && !ends) return 0;
     const double *x0 = SF_X4(x, v[0]), *x1 = SF_X4(x, v[1]), *x2 = SF_X4(x, v[2]);
     double n1[3];
     area_vector(x0, x1, x2, n1);
-    if (moved_on) {
+    if (ends) {
         const double *p0 = SF_X4(xp, v[0]), *p1 = SF_X4(xp, v[1]), *p2 = SF_X4(xp, v[2]);
         double n0[3], nh[3], mid[3][3], sw = 0;
         for (int d = 0; d < 3; d++) {
@@ -274,11 +285,39 @@ ALWAYS_INLINE int tri_pressure(sf_sim_t *s, uint32_t t, int advanced, double fv[
             sw += moved * (n0[d] + 4.0 * nh[d] + n1[d]);
         }
         /* centroid move (/3) times the Simpson mean area (/6) */
-        *w = P * (sw / 18.0) * 0.5 * (double)(on + was_on);
+        *w = P * (sw / 18.0) * 0.5 * (double)ends;
     }
     if (on)
         for (int d = 0; d < 3; d++) fv[d] = P * n1[d] / 3.0; /* a third to each vertex */
     return on;
+}
+
+/* tri_pressure of the triangles t[0..3], the geometry four at a time (AVX2: only when
+ * s->simd): fv[d][e], w[e] of t[e] (fv where loaded); bit e of the result: t[e] is
+ * loaded. */
+static unsigned tri_pressure4(sf_sim_t *s, const uint32_t t[4], int advanced, double fv[3][4],
+                              double w[4])
+{
+    double a[4];
+    sf__sim_pressure4_avx2(s, t, fv, a);
+    unsigned on = 0;
+    for (int e = 0; e < 4; e++) {
+        int ends;
+        on |= (unsigned)tri_flags(s, t[e], advanced, &ends) << e;
+        w[e] = ends ? a[e] * (double)ends : 0.0;
+    }
+    return on;
+}
+
+/* The force fv of triangle t on each of its vertices. */
+static void add_tri_force(sf_sim_t *s, uint32_t t, const double fv[3])
+{
+    const uint32_t *v = s->tri + 3 * t;
+    for (int d = 0; d < 3; d++) {
+        s->f[4 * v[0] + d] += fv[d];
+        s->f[4 * v[1] + d] += fv[d];
+        s->f[4 * v[2] + d] += fv[d];
+    }
 }
 
 /* Pressure forces and work on one thread: triangle by triangle, each adding its force to
@@ -286,16 +325,21 @@ ALWAYS_INLINE int tri_pressure(sf_sim_t *s, uint32_t t, int advanced, double fv[
 static void pressure_scatter(sf_sim_t *s, int advanced)
 {
     double work = 0, w, fv[3];
-    for (uint32_t t = 0; t < s->nt; t++) {
+    uint32_t t = 0;
+    if (s->simd)
+        for (; t + 4 <= s->nt; t += 4) {
+            const uint32_t ids[4] = {t, t + 1, t + 2, t + 3};
+            double fv4[3][4], w4[4];
+            const unsigned on = tri_pressure4(s, ids, advanced, fv4, w4);
+            for (int e = 0; e < 4; e++) {
+                work += w4[e];
+                if (on >> e & 1) add_tri_force(s, t + e, (const double[3]){fv4[0][e], fv4[1][e], fv4[2][e]});
+            }
+        }
+    for (; t < s->nt; t++) {
         const int on = tri_pressure(s, t, advanced, fv, &w);
         work += w;
-        if (!on) continue;
-        const uint32_t *v = s->tri + 3 * t;
-        for (int d = 0; d < 3; d++) {
-            s->f[4 * v[0] + d] += fv[d];
-            s->f[4 * v[1] + d] += fv[d];
-            s->f[4 * v[2] + d] += fv[d];
-        }
+        if (on) add_tri_force(s, t, fv);
     }
     s->w_press += work;
 }
@@ -306,7 +350,19 @@ static void pressure_scatter(sf_sim_t *s, int advanced)
  * order: its sum). */
 static void pressure_tris(sf_sim_t *s, const sf__block *B)
 {
-    for (uint32_t k = B->t_lo; k < B->t_hi; k++) {
+    uint32_t k = B->t_lo;
+    if (s->simd)
+        for (; k + 4 <= B->t_hi; k += 4) {
+            const uint32_t *ids = s->btri + k;
+            double fv4[3][4], w4[4];
+            const unsigned on = tri_pressure4(s, ids, 1, fv4, w4);
+            for (int e = 0; e < 4; e++) {
+                s->tri_w[ids[e]] = w4[e];
+                if (on >> e & 1)
+                    for (int d = 0; d < 3; d++) s->tri_fv[3 * (size_t)ids[e] + d] = fv4[d][e];
+            }
+        }
+    for (; k < B->t_hi; k++) {
         const uint32_t t = s->btri[k];
         tri_pressure(s, t, 1, s->tri_fv + 3 * (size_t)t, s->tri_w + t);
     }

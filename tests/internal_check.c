@@ -284,14 +284,32 @@ END_TEST
  * need the second position buffer, which a build with ghosts does not make: the
  * scalar-only CI build runs them with threads), against the kernels with one and two
  * threads, fused kick with the drift ahead, undamped and damped, with the default
- * kick chunks (two per block at most here) and with chunks of 8 springs (_i >= 4: a
- * kick after almost every row). */
+ * kick chunks (two per block at most here) and with chunks of 8 springs (_i 4-7: a
+ * kick after almost every row); and with pressure (_i >= 8: the AVX2 triangles, on
+ * one thread in pressure_scatter, on two in pressure_tris; modes ALL and INTACT). */
 START_TEST(kernels_same_bits)
 {
     const double zeta = (_i & 2) ? 0.5 : 0.0;
     const uint32_t T = 1 + (uint32_t)(_i & 1);
-    sf_mesh_t *m = mesh_n(3000, 47);
-    sf_sim_t *a = sim_n(m, 1, zeta), *b = sim_n(m, T, zeta);
+    const int pressure = _i >= 8;
+    /* with pressure an odd node count: 2 n - 4 triangles, not a multiple of four, so
+     * the scalar loop does the last two after the AVX2 ones (tri_pressure4) */
+    sf_mesh_t *m = mesh_n(pressure ? 3001 : 3000, 47);
+    sf_sim_t *a = NULL, *b = NULL;
+    if (pressure) {
+        sf_sim_options o;
+        ck_assert_int_eq(SF_SIM_OPTIONS_DEFAULT(&o), SF_OK);
+        o.p0 = 0.1; /* membrane strain 0.05: it breaks */
+        o.pressure_mode = (_i & 4) ? SF_PRESSURE_INTACT : SF_PRESSURE_ALL;
+        o.zeta = zeta;
+        o.threads = 1;
+        ck_assert_int_eq(sf_sim_create(&a, m, &o), SF_OK);
+        o.threads = T;
+        ck_assert_int_eq(sf_sim_create(&b, m, &o), SF_OK);
+    } else {
+        a = sim_n(m, 1, zeta);
+        b = sim_n(m, T, zeta);
+    }
     if (!b->simd) { /* no AVX2 on this CPU: nothing to compare */
         sf_sim_free(a);
         sf_sim_free(b);
@@ -299,7 +317,7 @@ START_TEST(kernels_same_bits)
         return;
     }
     a->simd = 0; /* as on a CPU without AVX2: the scalar loops */
-    if (_i >= 4) b->kick_chunk = 8;
+    if (_i >= 4 && !pressure) b->kick_chunk = 8;
     ck_assert_int_eq(sf_sim_step(a, 300), SF_OK);
     ck_assert_int_eq(sf_sim_step(b, 300), SF_OK);
     ck_assert(memcmp(sf_sim_velocities(a, NULL), sf_sim_velocities(b, NULL), 24 * a->n) == 0);
@@ -591,7 +609,7 @@ int main(void)
     tcase_add_loop_test(c, sort_u64_matches_qsort, 0, 3);
     tcase_add_test(c, team_of_one_same_bits);
     tcase_add_loop_test(c, prefetch_same_bits, 0, 8);
-    tcase_add_loop_test(c, kernels_same_bits, 0, 8);
+    tcase_add_loop_test(c, kernels_same_bits, 0, 16);
     tcase_add_loop_test(c, full_break_log_stops_within_a_step, 0, 2);
     tcase_add_loop_test(c, compaction_same_bits, 0, 12);
     tcase_add_loop_test(c, compaction_checkpoint_resumes, 0, 2);

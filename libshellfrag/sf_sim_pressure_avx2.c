@@ -1,0 +1,106 @@
+/*
+ * The geometry of the pressure on four triangles at a time with AVX2 (x86-64, chosen at
+ * run time like the spring kernels): each lane does the operations of the scalar
+ * tri_pressure in sf_sim_step.c, in its order, so the bits are the scalar ones (no FMA:
+ * -ffp-contract=off; divisions are correctly rounded either way).
+ *
+ * Why: a pressure step at N = 23,000 spent about 60% of its time in the scalar loop over
+ * the ~46,000 triangles (three area vectors, the midpoints and the swept volume of each:
+ * ~100 operations, two divisions), against ~15% in the spring kernel. Four triangles per
+ * vector share each operation; the vertices' [x y z 0] rows are transposed to x, y, z
+ * vectors (lanes = triangles).
+ */
+#include "sf_sim_internal.h"
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(SF_SCALAR_ONLY)
+#include <immintrin.h>
+
+#define AVX2 __attribute__((target("avx2"), always_inline)) static inline
+
+/* Vertex k of the triangles t[0..3] in y ([n][4], 64-byte aligned: x and xprev): x, y,
+ * z vectors, lane e = t[e]. */
+AVX2 void vertex4(const double *y, const uint32_t *tri, const uint32_t t[4], int k, __m256d *X,
+                  __m256d *Y, __m256d *Z)
+{
+    const __m256d r0 = _mm256_load_pd(SF_X4(y, tri[3 * (size_t)t[0] + k]));
+    const __m256d r1 = _mm256_load_pd(SF_X4(y, tri[3 * (size_t)t[1] + k]));
+    const __m256d r2 = _mm256_load_pd(SF_X4(y, tri[3 * (size_t)t[2] + k]));
+    const __m256d r3 = _mm256_load_pd(SF_X4(y, tri[3 * (size_t)t[3] + k]));
+    const __m256d a = _mm256_unpacklo_pd(r0, r1), b = _mm256_unpackhi_pd(r0, r1); /* x0 x1 z0 z1, y0 y1 . . */
+    const __m256d c = _mm256_unpacklo_pd(r2, r3), d = _mm256_unpackhi_pd(r2, r3);
+    *X = _mm256_permute2f128_pd(a, c, 0x20);
+    *Y = _mm256_permute2f128_pd(b, d, 0x20);
+    *Z = _mm256_permute2f128_pd(a, c, 0x31);
+}
+
+typedef struct {
+    __m256d x, y, z;
+} v3;
+
+AVX2 v3 sub3(v3 a, v3 b)
+{
+    return (v3){_mm256_sub_pd(a.x, b.x), _mm256_sub_pd(a.y, b.y), _mm256_sub_pd(a.z, b.z)};
+}
+
+/* area_vector of sf_sim_step.c: n = 0.5 (u x w), u = b - a, w = c - a */
+AVX2 v3 area4(v3 a, v3 b, v3 c)
+{
+    const __m256d h = _mm256_set1_pd(0.5);
+    const v3 u = sub3(b, a), w = sub3(c, a);
+    return (v3){_mm256_mul_pd(h, _mm256_sub_pd(_mm256_mul_pd(u.y, w.z), _mm256_mul_pd(u.z, w.y))),
+                _mm256_mul_pd(h, _mm256_sub_pd(_mm256_mul_pd(u.z, w.x), _mm256_mul_pd(u.x, w.z))),
+                _mm256_mul_pd(h, _mm256_sub_pd(_mm256_mul_pd(u.x, w.y), _mm256_mul_pd(u.y, w.x)))};
+}
+
+/* 0.5 (p + x), componentwise */
+AVX2 v3 mid4(v3 p, v3 x)
+{
+    const __m256d h = _mm256_set1_pd(0.5);
+    return (v3){_mm256_mul_pd(h, _mm256_add_pd(p.x, x.x)), _mm256_mul_pd(h, _mm256_add_pd(p.y, x.y)),
+                _mm256_mul_pd(h, _mm256_add_pd(p.z, x.z))};
+}
+
+/* one component's term of the swept volume: ((x0 - p0) + (x1 - p1)) + (x2 - p2) times
+ * (n0 + 4 nh) + n1 */
+AVX2 __m256d swept4(__m256d x0, __m256d x1, __m256d x2, __m256d p0, __m256d p1, __m256d p2,
+                    __m256d n0, __m256d nh, __m256d n1)
+{
+    const __m256d moved = _mm256_add_pd(_mm256_add_pd(_mm256_sub_pd(x0, p0), _mm256_sub_pd(x1, p1)),
+                                        _mm256_sub_pd(x2, p2));
+    const __m256d area = _mm256_add_pd(_mm256_add_pd(n0, _mm256_mul_pd(_mm256_set1_pd(4.0), nh)), n1);
+    return _mm256_mul_pd(moved, area);
+}
+
+__attribute__((target("avx2"))) void sf__sim_pressure4_avx2(const sf_sim_t *s, const uint32_t t[4],
+                                                             double fv[3][4], double a[4])
+{
+    v3 x0, x1, x2, p0, p1, p2;
+    vertex4(s->x, s->tri, t, 0, &x0.x, &x0.y, &x0.z);
+    vertex4(s->x, s->tri, t, 1, &x1.x, &x1.y, &x1.z);
+    vertex4(s->x, s->tri, t, 2, &x2.x, &x2.y, &x2.z);
+    vertex4(s->xprev, s->tri, t, 0, &p0.x, &p0.y, &p0.z);
+    vertex4(s->xprev, s->tri, t, 1, &p1.x, &p1.y, &p1.z);
+    vertex4(s->xprev, s->tri, t, 2, &p2.x, &p2.y, &p2.z);
+    const __m256d P = _mm256_set1_pd(s->opt.p0), three = _mm256_set1_pd(3.0);
+    const v3 n1 = area4(x0, x1, x2);
+    _mm256_storeu_pd(fv[0], _mm256_div_pd(_mm256_mul_pd(P, n1.x), three));
+    _mm256_storeu_pd(fv[1], _mm256_div_pd(_mm256_mul_pd(P, n1.y), three));
+    _mm256_storeu_pd(fv[2], _mm256_div_pd(_mm256_mul_pd(P, n1.z), three));
+    const v3 n0 = area4(p0, p1, p2), nh = area4(mid4(p0, x0), mid4(p1, x1), mid4(p2, x2));
+    __m256d sw = _mm256_setzero_pd();
+    sw = _mm256_add_pd(sw, swept4(x0.x, x1.x, x2.x, p0.x, p1.x, p2.x, n0.x, nh.x, n1.x));
+    sw = _mm256_add_pd(sw, swept4(x0.y, x1.y, x2.y, p0.y, p1.y, p2.y, n0.y, nh.y, n1.y));
+    sw = _mm256_add_pd(sw, swept4(x0.z, x1.z, x2.z, p0.z, p1.z, p2.z, n0.z, nh.z, n1.z));
+    const __m256d w = _mm256_mul_pd(_mm256_mul_pd(P, _mm256_div_pd(sw, _mm256_set1_pd(18.0))),
+                                    _mm256_set1_pd(0.5));
+    _mm256_storeu_pd(a, w);
+}
+
+#else /* the scalar loop only (s->simd is 0) */
+
+void sf__sim_pressure4_avx2(const sf_sim_t *s, const uint32_t t[4], double fv[3][4], double a[4])
+{
+    (void)s; (void)t; (void)fv; (void)a;
+}
+
+#endif
