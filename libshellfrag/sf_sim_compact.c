@@ -171,5 +171,9 @@ int sf__sim_compact(sf_sim_t *s)
         wi = drop_broken(s->in_sp, s->ghosts ? s->in_g : NULL, map, active, wi, &B->in_lo, &B->in_hi);
     }
     s->n_cross = wc;
+    /* the blocks' busy times so far were spent on the springs before: a new balance
+     * window (sf_sim_balance.c weighs busy times against the springs now in a block) */
+    for (int b = 0; b < s->nblocks; b++) s->blk[b].busy = 0;
+    s->balance_steps = 0;
     return SF_OK;
 }

@@ -456,11 +456,16 @@ static void assert_joins(const sf_sim_t *s, uint32_t q, uint32_t a, uint32_t b)
  * pending), then: the rows hold the intact springs in (i, j) order, the tail the broken
  * ones as broken records (k = 0, lcrit = +inf, in-place ends); every id held elsewhere
  * names the same spring as before: int_of, the triangles' springs, the hinges',
- * per-spring arrays that follow their spring. */
+ * per-spring arrays that follow their spring; the balance window starts anew. */
 static void compact_and_check(sf_sim_t *s)
 {
+    const int moves = s->n_broken > s->ne - s->row[s->n];
     ck_assert_int_eq(sf__sim_compact(s), SF_OK);
     const uint32_t active = s->row[s->n];
+    if (moves) { /* and a new balance window: the busy times were for other springs */
+        ck_assert_uint_eq(s->balance_steps, 0);
+        for (int b = 0; b < s->nblocks; b++) ck_assert(s->blk[b].busy == 0);
+    }
     ck_assert_uint_eq(s->ne - active, s->n_broken); /* all broken ones in the tail */
     ck_assert_uint_eq(s->row[0], 0);
     for (uint32_t i = 0; i < s->n; i++) {
