@@ -307,10 +307,13 @@ uint32_t sf__sim_rows_damped_avx2(sf_sim_t *s, sf__block *B, uint32_t *cand, dou
                                   int predrift);
 int sf__sim_have_avx2(void);
 /* The pressure geometry of the triangles t[0..3] with AVX2 (sf_sim_pressure_avx2.c; only
- * when s->simd): fv[d][e] = P0 n_d / 3 of triangle t[e] at x, a[e] = P0 (sw / 18) / 2,
- * its swept-volume work from xprev to x before the weight on + was_on: the operations
- * of the scalar tri_pressure (sf_sim_step.c) in each lane, bitwise. */
-void sf__sim_pressure4_avx2(const sf_sim_t *s, const uint32_t t[4], double fv[3][4], double a[4]);
+ * when s->simd): the force P0 n / 3 of triangle t[e] at x on each of its vertices,
+ * added to f for the lanes whose bit is set in `on` (in lane order), or with f NULL
+ * stored in fv[d][e]; a[e] = P0 (sw / 18) / 2, its swept-volume work from xprev to x
+ * before the weight on + was_on: the operations of the scalar tri_pressure and its
+ * force update (sf_sim_step.c) in each lane, bitwise. */
+void sf__sim_pressure4_avx2(const sf_sim_t *s, const uint32_t t[4], unsigned on, double *f,
+                            double fv[3][4], double a[4]);
 /* The blocks' node bounds bnd[0 .. nblocks] (0 = bnd[0] < bnd[1] < .. < bnd[nblocks] =
  * n) and their incoming springs; SF_ENOMEM leaves the old partition. Only between
  * steps: no deferred drift may be pending (one_step). */

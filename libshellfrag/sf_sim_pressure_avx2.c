@@ -71,7 +71,29 @@ AVX2 __m256d swept4(__m256d x0, __m256d x1, __m256d x2, __m256d p0, __m256d p1, 
     return _mm256_mul_pd(moved, area);
 }
 
+/* Each loaded lane's force, as a row [fx fy fz 0], onto its three vertices in f: lane
+ * by lane (the triangles' order: a node's sum is the scalar loop's), one vector add a
+ * vertex instead of three scalar ones. */
+AVX2 void scatter4(double *f, const uint32_t *tri, const uint32_t t[4], unsigned on, __m256d X,
+                   __m256d Y, __m256d Z)
+{
+    const __m256d a = _mm256_unpacklo_pd(X, Y), b = _mm256_unpackhi_pd(X, Y); /* x0 y0 x2 y2, x1 y1 x3 y3 */
+    const __m256d zero = _mm256_setzero_pd();
+    const __m256d c = _mm256_unpacklo_pd(Z, zero), d = _mm256_unpackhi_pd(Z, zero); /* z0 0 z2 0, z1 0 z3 0 */
+    const __m256d row[4] = {_mm256_permute2f128_pd(a, c, 0x20), _mm256_permute2f128_pd(b, d, 0x20),
+                            _mm256_permute2f128_pd(a, c, 0x31), _mm256_permute2f128_pd(b, d, 0x31)};
+    for (int e = 0; e < 4; e++) {
+        if (!(on >> e & 1)) continue;
+        const uint32_t *v = tri + 3 * (size_t)t[e];
+        for (int k = 0; k < 3; k++) {
+            double *fk = SF_X4(f, v[k]);
+            _mm256_store_pd(fk, _mm256_add_pd(_mm256_load_pd(fk), row[e]));
+        }
+    }
+}
+
 __attribute__((target("avx2"))) void sf__sim_pressure4_avx2(const sf_sim_t *s, const uint32_t t[4],
+                                                             unsigned on, double *f,
                                                              double fv[3][4], double a[4])
 {
     v3 x0, x1, x2, p0, p1, p2;
@@ -83,9 +105,16 @@ __attribute__((target("avx2"))) void sf__sim_pressure4_avx2(const sf_sim_t *s, c
     vertex4(s->xprev, s->tri, t, 2, &p2.x, &p2.y, &p2.z);
     const __m256d P = _mm256_set1_pd(s->opt.p0), three = _mm256_set1_pd(3.0);
     const v3 n1 = area4(x0, x1, x2);
-    _mm256_storeu_pd(fv[0], _mm256_div_pd(_mm256_mul_pd(P, n1.x), three));
-    _mm256_storeu_pd(fv[1], _mm256_div_pd(_mm256_mul_pd(P, n1.y), three));
-    _mm256_storeu_pd(fv[2], _mm256_div_pd(_mm256_mul_pd(P, n1.z), three));
+    const __m256d fx = _mm256_div_pd(_mm256_mul_pd(P, n1.x), three);
+    const __m256d fy = _mm256_div_pd(_mm256_mul_pd(P, n1.y), three);
+    const __m256d fz = _mm256_div_pd(_mm256_mul_pd(P, n1.z), three);
+    if (f) {
+        scatter4(f, s->tri, t, on, fx, fy, fz);
+    } else {
+        _mm256_storeu_pd(fv[0], fx);
+        _mm256_storeu_pd(fv[1], fy);
+        _mm256_storeu_pd(fv[2], fz);
+    }
     const v3 n0 = area4(p0, p1, p2), nh = area4(mid4(p0, x0), mid4(p1, x1), mid4(p2, x2));
     __m256d sw = _mm256_setzero_pd();
     sw = _mm256_add_pd(sw, swept4(x0.x, x1.x, x2.x, p0.x, p1.x, p2.x, n0.x, nh.x, n1.x));
@@ -98,9 +127,10 @@ __attribute__((target("avx2"))) void sf__sim_pressure4_avx2(const sf_sim_t *s, c
 
 #else /* the scalar loop only (s->simd is 0) */
 
-void sf__sim_pressure4_avx2(const sf_sim_t *s, const uint32_t t[4], double fv[3][4], double a[4])
+void sf__sim_pressure4_avx2(const sf_sim_t *s, const uint32_t t[4], unsigned on, double *f,
+                            double fv[3][4], double a[4])
 {
-    (void)s; (void)t; (void)fv; (void)a;
+    (void)s; (void)t; (void)on; (void)f; (void)fv; (void)a;
 }
 
 #endif

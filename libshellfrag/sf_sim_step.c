@@ -293,19 +293,17 @@ ALWAYS_INLINE int tri_pressure(sf_sim_t *s, uint32_t t, int advanced, double fv[
 }
 
 /* tri_pressure of the triangles t[0..3], the geometry four at a time (AVX2: only when
- * s->simd): fv[d][e], w[e] of t[e] (fv where loaded); bit e of the result: t[e] is
- * loaded. */
-static unsigned tri_pressure4(sf_sim_t *s, const uint32_t t[4], int advanced, double fv[3][4],
-                              double w[4])
+ * s->simd): w[e] of t[e], and the forces of the loaded ones added to f (pressure_scatter)
+ * or, with f NULL, in fv[d][e] (pressure_tris); bit e of the result: t[e] is loaded. */
+static unsigned tri_pressure4(sf_sim_t *s, const uint32_t t[4], int advanced, double *f,
+                              double fv[3][4], double w[4])
 {
-    double a[4];
-    sf__sim_pressure4_avx2(s, t, fv, a);
     unsigned on = 0;
-    for (int e = 0; e < 4; e++) {
-        int ends;
-        on |= (unsigned)tri_flags(s, t[e], advanced, &ends) << e;
-        w[e] = ends ? a[e] * (double)ends : 0.0;
-    }
+    int ends[4];
+    for (int e = 0; e < 4; e++) on |= (unsigned)tri_flags(s, t[e], advanced, ends + e) << e;
+    double a[4];
+    sf__sim_pressure4_avx2(s, t, on, f, fv, a);
+    for (int e = 0; e < 4; e++) w[e] = ends[e] ? a[e] * (double)ends[e] : 0.0;
     return on;
 }
 
@@ -329,12 +327,9 @@ static void pressure_scatter(sf_sim_t *s, int advanced)
     if (s->simd)
         for (; t + 4 <= s->nt; t += 4) {
             const uint32_t ids[4] = {t, t + 1, t + 2, t + 3};
-            double fv4[3][4], w4[4];
-            const unsigned on = tri_pressure4(s, ids, advanced, fv4, w4);
-            for (int e = 0; e < 4; e++) {
-                work += w4[e];
-                if (on >> e & 1) add_tri_force(s, t + e, (const double[3]){fv4[0][e], fv4[1][e], fv4[2][e]});
-            }
+            double w4[4];
+            tri_pressure4(s, ids, advanced, s->f, NULL, w4);
+            for (int e = 0; e < 4; e++) work += w4[e];
         }
     for (; t < s->nt; t++) {
         const int on = tri_pressure(s, t, advanced, fv, &w);
@@ -355,7 +350,7 @@ static void pressure_tris(sf_sim_t *s, const sf__block *B)
         for (; k + 4 <= B->t_hi; k += 4) {
             const uint32_t *ids = s->btri + k;
             double fv4[3][4], w4[4];
-            const unsigned on = tri_pressure4(s, ids, 1, fv4, w4);
+            const unsigned on = tri_pressure4(s, ids, 1, NULL, fv4, w4);
             for (int e = 0; e < 4; e++) {
                 s->tri_w[ids[e]] = w4[e];
                 if (on >> e & 1)
