@@ -168,7 +168,8 @@ int sf__sim_compact(sf_sim_t *s)
     for (int b = 0; b < s->nblocks; b++) {
         sf__block *B = s->blk + b;
         wc = drop_broken(s->cross, NULL, map, active, wc, &B->c_lo, &B->c_hi);
-        wi = drop_broken(s->in_sp, s->ghosts ? s->in_g : NULL, map, active, wi, &B->in_lo, &B->in_hi);
+        wi = drop_broken(s->in_sp, s->ghosts ? s->in_g : NULL, map, active, wi, &B->in_lo,
+                         &B->in_hi);
     }
     s->n_cross = wc;
     /* the blocks' busy times so far were spent on the springs before: a new balance

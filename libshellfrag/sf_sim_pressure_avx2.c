@@ -26,7 +26,8 @@ AVX2 void vertex4(const double *y, const uint32_t *tri, const uint32_t t[4], int
     const __m256d r1 = _mm256_load_pd(SF_X4(y, tri[3 * (size_t)t[1] + k]));
     const __m256d r2 = _mm256_load_pd(SF_X4(y, tri[3 * (size_t)t[2] + k]));
     const __m256d r3 = _mm256_load_pd(SF_X4(y, tri[3 * (size_t)t[3] + k]));
-    const __m256d a = _mm256_unpacklo_pd(r0, r1), b = _mm256_unpackhi_pd(r0, r1); /* x0 x1 z0 z1, y0 y1 . . */
+    /* a = x0 x1 z0 z1, b = y0 y1 . ., c, d the same of r2, r3 */
+    const __m256d a = _mm256_unpacklo_pd(r0, r1), b = _mm256_unpackhi_pd(r0, r1);
     const __m256d c = _mm256_unpacklo_pd(r2, r3), d = _mm256_unpackhi_pd(r2, r3);
     *X = _mm256_permute2f128_pd(a, c, 0x20);
     *Y = _mm256_permute2f128_pd(b, d, 0x20);
@@ -56,7 +57,8 @@ AVX2 v3 area4(v3 a, v3 b, v3 c)
 AVX2 v3 mid4(v3 p, v3 x)
 {
     const __m256d h = _mm256_set1_pd(0.5);
-    return (v3){_mm256_mul_pd(h, _mm256_add_pd(p.x, x.x)), _mm256_mul_pd(h, _mm256_add_pd(p.y, x.y)),
+    return (v3){_mm256_mul_pd(h, _mm256_add_pd(p.x, x.x)),
+                _mm256_mul_pd(h, _mm256_add_pd(p.y, x.y)),
                 _mm256_mul_pd(h, _mm256_add_pd(p.z, x.z))};
 }
 
@@ -67,7 +69,8 @@ AVX2 __m256d swept4(__m256d x0, __m256d x1, __m256d x2, __m256d p0, __m256d p1, 
 {
     const __m256d moved = _mm256_add_pd(_mm256_add_pd(_mm256_sub_pd(x0, p0), _mm256_sub_pd(x1, p1)),
                                         _mm256_sub_pd(x2, p2));
-    const __m256d area = _mm256_add_pd(_mm256_add_pd(n0, _mm256_mul_pd(_mm256_set1_pd(4.0), nh)), n1);
+    const __m256d four_nh = _mm256_mul_pd(_mm256_set1_pd(4.0), nh);
+    const __m256d area = _mm256_add_pd(_mm256_add_pd(n0, four_nh), n1);
     return _mm256_mul_pd(moved, area);
 }
 
@@ -77,9 +80,10 @@ AVX2 __m256d swept4(__m256d x0, __m256d x1, __m256d x2, __m256d p0, __m256d p1, 
 AVX2 void scatter4(double *f, const uint32_t *tri, const uint32_t t[4], unsigned on, __m256d X,
                    __m256d Y, __m256d Z)
 {
-    const __m256d a = _mm256_unpacklo_pd(X, Y), b = _mm256_unpackhi_pd(X, Y); /* x0 y0 x2 y2, x1 y1 x3 y3 */
+    /* a = x0 y0 x2 y2, b = x1 y1 x3 y3, c = z0 0 z2 0, d = z1 0 z3 0 */
     const __m256d zero = _mm256_setzero_pd();
-    const __m256d c = _mm256_unpacklo_pd(Z, zero), d = _mm256_unpackhi_pd(Z, zero); /* z0 0 z2 0, z1 0 z3 0 */
+    const __m256d a = _mm256_unpacklo_pd(X, Y), b = _mm256_unpackhi_pd(X, Y);
+    const __m256d c = _mm256_unpacklo_pd(Z, zero), d = _mm256_unpackhi_pd(Z, zero);
     const __m256d row[4] = {_mm256_permute2f128_pd(a, c, 0x20), _mm256_permute2f128_pd(b, d, 0x20),
                             _mm256_permute2f128_pd(a, c, 0x31), _mm256_permute2f128_pd(b, d, 0x31)};
     for (int e = 0; e < 4; e++) {
