@@ -126,8 +126,10 @@ size_t sf_sim_memory_bytes(const sf_sim_t *s)
 {
     if (!s) return 0;
     size_t n = s->n, e = s->ne, t = s->nt, h = s->nh;
-    /* per node: x [4], xpub, v, x0 [3], f [4], m, inv_m; defer */
-    size_t b = sizeof *s + n * 8 * (4 + 3 * 3 + 4 + 2) + n + (n + 1) * 4 + e * (sizeof(sf__spring) + 8 + 8 + 4 + 4 + 4 + 1) +
+    /* per node: x [4], xpub, v, x0 [3], f [4], m, inv_m; defer; per spring: k0, si,
+     * int_of, cand, broken, the thresholds unless common */
+    size_t b = sizeof *s + n * 8 * (4 + 3 * 3 + 4 + 2) + n + (n + 1) * 4 +
+               e * (sizeof(sf__spring) + 8 + 4 + 4 + 4 + 1 + (s->eps_th ? 8 : 0)) +
                SF__SGROUPS(e) * sizeof(sf__sgroup) /* ends, k, l0, lcrit */;
     if (s->xn != s->x) b += n * 32;
     b += (size_t)s->gcap * (32 * (3 + 1) + 8) + s->cap_in_g * 4; /* ghosts, staging in x; f */
@@ -259,7 +261,10 @@ sf_sim_break sf__sim_log_get(const sf_sim_t *s, size_t k)
 int sf__sim_log_push(sf_sim_t *s, uint32_t spring_ext, double strain)
 {
     if (s->n_log == s->cap_log) {
-        size_t cap = s->cap_log ? 2 * s->cap_log : 1024;
+        /* by half again, not double: the log's unused room is memory of the run (24
+         * bytes a break; at N = 23,000 a 17,000-break run left 34 bytes per node unused
+         * with doubling) */
+        size_t cap = s->cap_log ? s->cap_log + s->cap_log / 2 : 1024;
         if (cap > s->ne) cap = s->ne > s->n_log ? s->ne : s->n_log + 1; /* a spring breaks once */
         sf__break *p = realloc(s->log, sizeof *p * cap);
         if (!p) return SF_ENOMEM;

@@ -312,6 +312,16 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
     }
     free(key);
     key = NULL;
+    /* one threshold for all (the common rule, or a checkpoint of it): stored once */
+    s->eps_common = ne ? s->eps_th[0] : opt->eps_c;
+    {
+        uint32_t q = 1;
+        while (q < ne && s->eps_th[q] == s->eps_common) q++;
+        if (q >= ne) {
+            free(s->eps_th);
+            s->eps_th = NULL;
+        }
+    }
     for (uint32_t q = 0; q < ne; q++) s->row[s->si[q] + 1]++;
     for (uint32_t i = 0; i < n; i++) s->row[i + 1] += s->row[i];
     /* the node arrays, sized by the ghost slots, which depend on the rows */

@@ -68,7 +68,7 @@ static void move_spring(sf_sim_t *s, uint32_t q, uint32_t p)
     s->sp[p] = s->sp[q];
     s->si[p] = s->si[q];
     s->k0[p] = s->k0[q];
-    s->eps_th[p] = s->eps_th[q];
+    if (s->eps_th) s->eps_th[p] = s->eps_th[q];
     if (s->c) s->c[p] = s->c[q];
     if (s->sp_on) s->sp_on[p] = s->sp_on[q];
     if (s->hinge_of) s->hinge_of[p] = s->hinge_of[q];
@@ -88,7 +88,7 @@ static void save_broken(const sf_sim_t *s, uint32_t q, broken_rec *r)
     r->tri[1] = s->sp_tri ? s->sp_tri[2 * q + 1] : UINT32_MAX;
     r->l0 = SF_SL0(s, q);
     r->k0 = s->k0[q];
-    r->eps = s->eps_th[q];
+    r->eps = sf__sim_eps(s, q);
 }
 
 /* The tail record at position p: read in place (not a cross spring of any list). */
@@ -104,7 +104,7 @@ static void put_broken(sf_sim_t *s, uint32_t p, const broken_rec *r)
     s->sp[p] = r->sp;
     s->si[p] = r->si;
     s->k0[p] = r->k0;
-    s->eps_th[p] = r->eps;
+    if (s->eps_th) s->eps_th[p] = r->eps;
     if (s->c) s->c[p] = 0;
     if (s->sp_on) s->sp_on[p] = 0;
     if (s->hinge_of) s->hinge_of[p] = r->hinge;

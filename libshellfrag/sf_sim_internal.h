@@ -162,7 +162,8 @@ struct sf_sim {
     sf__spring *sp;  /* [ne] */
     sf__sgroup *sg;  /* [(ne + 3) / 4] ends, k, l0, lcrit (SF_SK, SF_SL0, SF_SLC) */
     double *k0;      /* [ne] original stiffness */
-    double *eps_th;  /* [ne] breaking strain */
+    double *eps_th;  /* [ne] breaking strain; NULL when all are eps_common (sf__sim_eps) */
+    double eps_common;
     double *c;       /* [ne] dashpot coefficient zeta 2 sqrt(k mu), NULL if zeta == 0 */
     uint32_t *si;    /* [ne] lower node i of each spring */
     uint32_t *int_of; /* [ne] external -> internal */
@@ -272,6 +273,13 @@ struct sf_sim {
  * 50 steps, a quarter of the benchmark's run), and a boundary moves halfway a check. */
 #define SF__BALANCE_EVERY 50
 #define SF__BALANCE_FIRST 8
+
+/* Spring q's breaking strain: most runs have one for all (the common threshold), which
+ * is then stored once instead of 8 bytes a spring. */
+static inline double sf__sim_eps(const sf_sim_t *s, uint32_t q)
+{
+    return s->eps_th ? s->eps_th[q] : s->eps_common;
+}
 
 /* Node i's position in the internal [n][4] array y (s->x, s->xn, s->xprev). */
 #define SF_X4(y, i) ((y) + 4 * (size_t)(i))

@@ -89,7 +89,7 @@ int sf_sim_save(const sf_sim_t *s, const char *path)
     }
     for (uint32_t e = 0; e < s->ne; e++) put_f64(&b, SF_SL0(s, s->int_of[e]));
     for (uint32_t e = 0; e < s->ne; e++) put_f64(&b, s->k0[s->int_of[e]]);
-    for (uint32_t e = 0; e < s->ne; e++) put_f64(&b, s->eps_th[s->int_of[e]]);
+    for (uint32_t e = 0; e < s->ne; e++) put_f64(&b, sf__sim_eps(s, s->int_of[e]));
     if (s->nt) put(&b, s->tri, sizeof(uint32_t) * 3 * s->nt);
     /* dynamic state */
     put_f64(&b, s->t); put_f64(&b, s->dt); put_f64(&b, s->t_last_break); put_f64(&b, s->e_input);
@@ -201,7 +201,7 @@ int sf_sim_load_buffer(sf_sim_t **out, const void *data, size_t size)
         uint32_t q = s->int_of[e];
         if (!s->broken[e]) { /* undo any break the rebuild did at t = 0 */
             SF_SK(s, q) = s->k0[q];
-            SF_SLC(s, q) = SF_SL0(s, q) * (1.0 + s->eps_th[q]);
+            SF_SLC(s, q) = SF_SL0(s, q) * (1.0 + sf__sim_eps(s, q));
             if (s->c) {
                 double mi = s->m[s->si[q]], mj = s->m[s->sp[q].j];
                 s->c[q] = s->opt.zeta * 2.0 * sqrt(s->k0[q] * mi * mj / (mi + mj));

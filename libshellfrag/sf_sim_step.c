@@ -420,7 +420,8 @@ static void hinge_forces(sf_sim_t *s)
         if (s->opt.theta_c > 0) {
             uint32_t q = s->hs[h];
             double eps = spring_strain(s, q, NULL), ep = eps > 0 ? eps : 0;
-            double crit = (ep / s->eps_th[q]) * (ep / s->eps_th[q]) + fabs(dth) / s->opt.theta_c;
+            const double eq = sf__sim_eps(s, q);
+            double crit = (ep / eq) * (ep / eq) + fabs(dth) / s->opt.theta_c;
             if (crit >= 1.0) s->hcand[s->n_hcand++] = q;
         }
     }
@@ -429,7 +430,7 @@ static void hinge_forces(sf_sim_t *s)
 static double criterion(const sf_sim_t *s, uint32_t q)
 {
     double eps = spring_strain(s, q, NULL), ep = eps > 0 ? eps : 0;
-    double c = ep / s->eps_th[q];
+    double c = ep / sf__sim_eps(s, q);
     if (s->opt.theta_c > 0 && s->hinge_of && s->hinge_of[q] != UINT32_MAX &&
         s->h_on[s->hinge_of[q]]) {
         uint32_t h = s->hinge_of[q];

@@ -444,6 +444,16 @@ START_TEST(full_break_log_stops_within_a_step)
 END_TEST
 
 
+/* A new empty file's path under $TMPDIR (or /tmp) in path[size]. */
+static void temp_file(char *path, size_t size)
+{
+    const char *dir = getenv("TMPDIR");
+    snprintf(path, size, "%s/sf-internal-XXXXXX", dir ? dir : "/tmp");
+    const int fd = mkstemp(path);
+    ck_assert_int_ge(fd, 0);
+    close(fd);
+}
+
 /* Spring q joins nodes a and b. */
 static void assert_joins(const sf_sim_t *s, uint32_t q, uint32_t a, uint32_t b)
 {
@@ -578,12 +588,8 @@ START_TEST(compaction_checkpoint_resumes)
     ck_assert_int_eq(sf_sim_step(c, 300), SF_OK);
     ck_assert_uint_lt(a->row[a->n], a->ne); /* it compacted when due */
     compact_and_check(a);
-    const char *dir = getenv("TMPDIR");
     char path[512];
-    snprintf(path, sizeof path, "%s/sf-internal-XXXXXX", dir ? dir : "/tmp");
-    const int fd = mkstemp(path);
-    ck_assert_int_ge(fd, 0);
-    close(fd);
+    temp_file(path, sizeof path);
     ck_assert_int_eq(sf_sim_save(a, path), SF_OK);
     sf_sim_t *b = NULL;
     ck_assert_int_eq(sf_sim_load(&b, path), SF_OK);
@@ -599,6 +605,37 @@ START_TEST(compaction_checkpoint_resumes)
     sf_sim_free(c);
     ck_assert(memcmp(sf_sim_velocities(a, NULL), sf_sim_velocities(b, NULL), 24 * a->n) == 0);
     assert_same_and_free(a, b, m);
+}
+END_TEST
+
+/* One threshold for all (the common rule, the default) is stored once, per-spring ones
+ * (a uniform band) per spring; a checkpoint of a common one loads as common. */
+START_TEST(common_threshold_stored_once)
+{
+    sf_mesh_t *m = mesh_n(1000, 61);
+    sf_sim_options o;
+    ck_assert_int_eq(SF_SIM_OPTIONS_DEFAULT(&o), SF_OK);
+    o.v0 = 0.05;
+    sf_sim_t *a = NULL, *b = NULL, *c = NULL;
+    ck_assert_int_eq(sf_sim_create(&a, m, &o), SF_OK);
+    ck_assert_ptr_null(a->eps_th);
+    ck_assert(a->eps_common == o.eps_c);
+    o.threshold_rule = SF_THRESHOLD_UNIFORM;
+    ck_assert_int_eq(sf_sim_create(&b, m, &o), SF_OK);
+    ck_assert_ptr_nonnull(b->eps_th);
+    ck_assert_uint_eq(sf_sim_memory_bytes(b) - sf_sim_memory_bytes(a), 8 * (size_t)a->ne);
+    char path[512];
+    temp_file(path, sizeof path);
+    ck_assert_int_eq(sf_sim_step(a, 50), SF_OK);
+    ck_assert_int_eq(sf_sim_save(a, path), SF_OK);
+    ck_assert_int_eq(sf_sim_load(&c, path), SF_OK);
+    unlink(path);
+    ck_assert_ptr_null(c->eps_th);
+    ck_assert(c->eps_common == o.eps_c);
+    sf_sim_free(a);
+    sf_sim_free(b);
+    sf_sim_free(c);
+    sf_mesh_free(m);
 }
 END_TEST
 
@@ -618,6 +655,7 @@ int main(void)
     tcase_add_loop_test(c, full_break_log_stops_within_a_step, 0, 2);
     tcase_add_loop_test(c, compaction_same_bits, 0, 12);
     tcase_add_loop_test(c, compaction_checkpoint_resumes, 0, 2);
+    tcase_add_test(c, common_threshold_stored_once);
     suite_add_tcase(su, c);
     SRunner *r = srunner_create(su);
     srunner_run_all(r, CK_NORMAL);
