@@ -136,9 +136,9 @@ static uint32_t drop_broken(uint32_t *list, uint32_t *par, const uint32_t *map, 
 
 int sf__sim_compact(sf_sim_t *s)
 {
+    /* every broken spring is in the tail or still in the rows (a spring breaks once) */
     const uint32_t n = s->n, ne = s->ne, old_active = s->row[n];
-    uint32_t nb = 0;
-    for (uint32_t q = 0; q < old_active; q++) nb += s->broken[s->sp[q].ext] != 0;
+    const uint32_t nb = (uint32_t)(s->n_broken - (ne - old_active));
     if (!nb) return SF_OK;
     broken_rec *dead = malloc(sizeof *dead * nb);
     if (!dead) return SF_ENOMEM; /* nothing moved */

@@ -13,13 +13,13 @@
  * Springs are stored in "row" order: sorted by (i, j) with i < j, so the springs of
  * node i are the contiguous range row[i] .. row[i+1]-1 and the spring's index in that
  * order is its internal id. Compaction (sf_sim_compact.c) moves broken springs out of
- * the rows to a tail row[n] .. ne-1, renumbering the springs. The data the force loop reads, ends and parameters, come in
- * groups of four consecutive springs (sf__sgroup, "array of structures of arrays"): the
- * SIMD kernels load the four values of a parameter with one aligned vector load, and
- * the whole loop reads one stream through one pointer (three registers fewer than
- * separate arrays, which the loop was short of: at N = 23,000 about 6% faster on one
- * thread, 4-6% on two, separate runs). SF_SK, SF_SL0 and SF_SLC name one spring's
- * values.
+ * the rows to a tail row[n] .. ne-1, renumbering the springs. The data the force loop
+ * reads, ends and parameters, come in groups of four consecutive springs (sf__sgroup,
+ * "array of structures of arrays"): the SIMD kernels load the four values of a
+ * parameter with one aligned vector load, and the whole loop reads one stream through
+ * one pointer (three registers fewer than separate arrays, which the loop was short of:
+ * at N = 23,000 about 6% faster on one thread, 4-6% on two, separate runs). SF_SK,
+ * SF_SL0 and SF_SLC name one spring's values.
  * A broken spring has k = 0 and lcrit = +inf: no branch in the force loop.
  */
 typedef struct sf__spring {
