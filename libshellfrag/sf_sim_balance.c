@@ -27,12 +27,6 @@
 
 #include "sf_sim_internal.h"
 
-static uint32_t min3(const uint32_t *v)
-{
-    const uint32_t m = v[0] < v[1] ? v[0] : v[1];
-    return m < v[2] ? m : v[2];
-}
-
 /* Grow *a to hold `need` entries (at least one); SF_ENOMEM leaves it as it was. */
 static int reserve(uint32_t **a, size_t *cap, size_t need)
 {
@@ -92,22 +86,26 @@ uint32_t *sf__sim_cross_springs(const sf_sim_t *s, const uint32_t *bnd, uint32_t
     return c;
 }
 
-/* s->btri and the blocks' t_lo, t_hi: the triangles by the block of their lowest
- * vertex, ascending (a counting sort). */
+/* The first triangle whose lowest vertex is node i or above (the triangles are in the
+ * order of their lowest vertex: sf_sim_build.c). */
+static uint32_t first_triangle_from(const sf_sim_t *s, uint32_t i)
+{
+    uint32_t lo = 0, hi = s->nt;
+    while (lo < hi) {
+        const uint32_t mid = lo + (hi - lo) / 2;
+        if (sf__min3(s->tri + 3 * (size_t)mid) < i) lo = mid + 1;
+        else hi = mid;
+    }
+    return lo;
+}
+
+/* The blocks' t_lo, t_hi: the triangles of the block of their lowest vertex, a range. */
 static void triangles_by_block(sf_sim_t *s, const uint32_t *bnd)
 {
-    const int nb = s->nblocks;
-    for (int b = 0; b < nb; b++) s->blk[b].t_lo = s->blk[b].t_hi = 0;
-#define SF_TRI_BLOCK(t) sf__block_of(bnd, nb, min3(s->tri + 3 * (size_t)(t)))
-    for (uint32_t t = 0; t < s->nt; t++) s->blk[SF_TRI_BLOCK(t)].t_hi++;
-    uint32_t off = 0;
-    for (int b = 0; b < nb; b++) {
-        const uint32_t c = s->blk[b].t_hi;
-        s->blk[b].t_lo = s->blk[b].t_hi = off;
-        off += c;
+    for (int b = 0; b < s->nblocks; b++) {
+        s->blk[b].t_lo = first_triangle_from(s, bnd[b]);
+        s->blk[b].t_hi = b + 1 < s->nblocks ? first_triangle_from(s, bnd[b + 1]) : s->nt;
     }
-    for (uint32_t t = 0; t < s->nt; t++) s->btri[s->blk[SF_TRI_BLOCK(t)].t_hi++] = t;
-#undef SF_TRI_BLOCK
 }
 
 int sf__sim_partition(sf_sim_t *s, const uint32_t *bnd)
@@ -158,7 +156,7 @@ int sf__sim_partition(sf_sim_t *s, const uint32_t *bnd)
     free(s->cross);
     s->cross = cross;
     s->n_cross = m;
-    if (s->btri) triangles_by_block(s, bnd);
+    if (s->tri_fv) triangles_by_block(s, bnd);
     free(ex);
     free(keys);
     free(cnt);

@@ -21,7 +21,7 @@ void sf_sim_free(sf_sim_t *s)
     }
     void *p[] = {s->node_arena, s->xpub, s->defer, s->fd, s->m, s->x0, s->dloss, s->xprev, s->row, s->sp, s->sg,
                  s->k0, s->eps_th, s->c, s->si, s->int_of, s->cand, s->broken, s->hinge_of, s->sp_tri,
-                 s->tri, s->tri_sp, s->tri_on, s->tri_fv, s->tri_w, s->ntri_row, s->ntri, s->btri, s->sp_on, s->hv, s->hs, s->hk, s->hth0, s->h_on, s->hcand, s->blk,
+                 s->tri, s->tri_sp, s->tri_on, s->tri_fv, s->tri_w, s->ntri_row, s->ntri, s->sp_on, s->hv, s->hs, s->hk, s->hth0, s->h_on, s->hcand, s->blk,
                  s->in_sp, s->cross, s->rem, s->ex, s->in_g, s->vgh, s->claim, s->flag, s->log, s->fresh_sp, s->fresh_h, s->out_dir, s->pvd_times, s->pvd_steps};
     for (size_t i = 0; i < sizeof p / sizeof p[0]; i++) free(p[i]);
     free(s);
@@ -34,6 +34,28 @@ static uint32_t find_spring(const sf_sim_t *s, uint32_t a, uint32_t b)
     for (uint32_t q = s->row[i]; q < s->row[i + 1]; q++)
         if (s->sp[q].j == j) return q;
     return UINT32_MAX;
+}
+
+/* The network's triangles into s->tri ordered by their lowest vertex (stable: in the
+ * given order among those with the same one), vertices as given (their winding).
+ * Why: the pressure loops walk the triangles in this order and read and write the
+ * vertices' rows; in the mesh's order (Qhull's facets) a fifth of the steps from one
+ * triangle to the next jumped by more than 64 nodes. In node order they walk the [n][4]
+ * arrays as the spring loops do, and each thread block's triangles (by lowest vertex,
+ * sf_sim_balance.c) are a contiguous range. In one process taking turns (N = 23,000,
+ * dashpots, p0 = 0.003): one thread 4-8% faster, two threads 14-18%. */
+static int triangles_in_node_order(sf_sim_t *s, const uint32_t *tri, uint32_t nt)
+{
+    uint32_t *start = calloc((size_t)s->n + 1, sizeof *start);
+    if (!start) return SF_ENOMEM;
+    for (uint32_t t = 0; t < nt; t++) start[sf__min3(tri + 3 * (size_t)t) + 1]++;
+    for (uint32_t i = 0; i < s->n; i++) start[i + 1] += start[i];
+    for (uint32_t t = 0; t < nt; t++) {
+        const uint32_t d = start[sf__min3(tri + 3 * (size_t)t)]++;
+        memcpy(s->tri + 3 * (size_t)d, tri + 3 * (size_t)t, sizeof *s->tri * 3);
+    }
+    free(start);
+    return SF_OK;
 }
 
 /* Threshold of spring `ext` from the counter-based RNG (independent of order/threads). */
@@ -348,7 +370,7 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
     }
     if (nt) {
         ALLOC(s->tri, 3 * (size_t)nt); ALLOC(s->tri_sp, 3 * (size_t)nt); ALLOC(s->tri_on, nt);
-        memcpy(s->tri, net->tri, sizeof *s->tri * 3 * nt);
+        if (triangles_in_node_order(s, net->tri, nt) != SF_OK) goto nomem;
         for (uint32_t t = 0; t < nt; t++) {
             s->tri_on[t] = 1;
             for (int e = 0; e < 3; e++) {
@@ -370,7 +392,7 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
         memset(s->xprev, 0, sizeof *s->xprev * 4 * (size_t)n);
         ALLOC(s->sp_on, ne);
         if (s->nthreads > 1) { /* the threads' pressure passes (sf_sim_step.c team_forces) */
-            ALLOC(s->tri_fv, 3 * (size_t)nt); ALLOC(s->tri_w, nt); ALLOC(s->btri, nt);
+            ALLOC(s->tri_fv, 3 * (size_t)nt); ALLOC(s->tri_w, nt);
             ALLOC(s->ntri_row, (size_t)n + 1); ALLOC(s->ntri, 3 * (size_t)nt);
             /* node -> triangles by counting sort: ascending triangle ids per node */
             for (size_t k = 0; k < 3 * (size_t)nt; k++) s->ntri_row[s->tri[k] + 1]++;

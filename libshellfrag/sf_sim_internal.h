@@ -88,7 +88,7 @@ typedef struct sf__block {
     uint32_t rem_lo, rem_hi; /* its other-block nodes in s->rem (without ghosts) */
     uint32_t g_lo, g_hi;     /* its ghost slots (s->ghosts, sf_sim_ghost.c): n + g_lo .. */
     uint32_t ex_lo, ex_hi;   /* the exports of its nodes to other blocks' ghosts, s->ex */
-    uint32_t t_lo, t_hi;     /* with pressure and threads: its triangles in s->btri */
+    uint32_t t_lo, t_hi;     /* with pressure and threads: its triangles t_lo .. t_hi */
     uint32_t c_lo, c_hi;     /* its outgoing cross springs in s->cross */
     uint32_t n_cand;
     uint32_t diverged; /* the last drift left a node non-finite or beyond x_limit */
@@ -172,22 +172,20 @@ struct sf_sim {
     uint32_t *hinge_of; /* [ne] internal spring -> hinge or UINT32_MAX (NULL if none) */
     uint32_t *sp_tri;   /* [ne][2] internal spring -> adjacent triangles (bending only) */
     /* triangles */
-    uint32_t *tri;     /* [nt][3] */
+    uint32_t *tri;     /* [nt][3] in the order of their lowest vertex (sf_sim_build.c) */
     uint32_t *tri_sp;  /* [nt][3] internal spring ids */
     uint8_t *tri_on;   /* [nt] pressure acts on it at the last force evaluation */
     /* pressure with threads (p0 > 0 and nthreads > 1, else NULL): each triangle's force
      * on each of its vertices and its term of the pressure work, computed in parallel
-     * over triangles, then gathered per node over its triangles in triangle order (so
-     * every f_n gets the serial loop's sums) */
+     * over triangles (each thread those of its block: the lowest vertex is one of its
+     * nodes, whose positions its core wrote; split by triangle index, half the vertices
+     * were the other core's and two threads were slower than one), then gathered per
+     * node over its triangles in triangle order (so every f_n gets the serial loop's
+     * sums) */
     double *tri_fv;      /* [nt][3] P0 n / 3 (valid where tri_on) */
     double *tri_w;       /* [nt] work term, 0 where the triangle was and is unloaded */
     uint32_t *ntri_row;  /* [n+1] node -> its triangles ntri[ntri_row[i] .. ntri_row[i+1]) */
     uint32_t *ntri;      /* [3 nt] ascending triangle ids */
-    uint32_t *btri;      /* [nt] triangle ids by the block of their lowest vertex, ascending
-                            within each block (sf__block t_lo .. t_hi): each thread computes
-                            the triangles of its own nodes, whose positions its core wrote
-                            (split by triangle index, half the vertices were the other
-                            core's: two threads were slower than one) */
     uint8_t *sp_on;    /* [ne] internal order: k > 0 (unbroken), NULL without pressure: the
                           pressure test of a triangle reads 1 byte per spring, not a record */
     /* hinges: edge (a, b), wings c (triangle a b c) and d (triangle b a d) */
@@ -273,6 +271,14 @@ struct sf_sim {
  * 50 steps, a quarter of the benchmark's run), and a boundary moves halfway a check. */
 #define SF__BALANCE_EVERY 50
 #define SF__BALANCE_FIRST 8
+
+/* The lowest of a triangle's three vertices: its place in the triangle order
+ * (sf_sim_build.c) and the block it belongs to (sf_sim_balance.c). */
+static inline uint32_t sf__min3(const uint32_t *v)
+{
+    const uint32_t m = v[0] < v[1] ? v[0] : v[1];
+    return m < v[2] ? m : v[2];
+}
 
 /* Spring q's breaking strain: most runs have one for all (the common threshold), which
  * is then stored once instead of 8 bytes a spring. */

@@ -7,7 +7,9 @@
 #include "sf_sim_internal.h"
 
 #define CKPT_MAGIC "SFSIMCKP"
-#define CKPT_VERSION 1u
+/* 2: the triangles (and their on flags) in the order of their lowest vertex
+ * (sf_sim_build.c); a version 1 file's flags would land on other triangles */
+#define CKPT_VERSION 2u
 #define CKPT_HEADER 32 /* magic 8, version 4, reserved 4, payload size 8, checksum 8 */
 
 /* ---- growable write buffer ----------------------------------------------------- */

@@ -340,27 +340,23 @@ static void pressure_scatter(sf_sim_t *s, int advanced)
 }
 
 /* The same shared by threads, in three passes: pressure_tris over each block's
- * triangles (into tri_fv, tri_w; s->btri), pressure_gather over nodes (each adds its triangles' forces in
+ * triangles (into tri_fv, tri_w), pressure_gather over nodes (each adds its triangles' forces in
  * triangle order: the sums of pressure_scatter), pressure_work (serial, in triangle
  * order: its sum). */
 static void pressure_tris(sf_sim_t *s, const sf__block *B)
 {
-    uint32_t k = B->t_lo;
+    uint32_t t = B->t_lo;
     if (s->simd)
-        for (; k + 4 <= B->t_hi; k += 4) {
-            const uint32_t *ids = s->btri + k;
-            double fv4[3][4], w4[4];
-            const unsigned on = tri_pressure4(s, ids, 1, NULL, fv4, w4);
-            for (int e = 0; e < 4; e++) {
-                s->tri_w[ids[e]] = w4[e];
-                if (on >> e & 1)
-                    for (int d = 0; d < 3; d++) s->tri_fv[3 * (size_t)ids[e] + d] = fv4[d][e];
-            }
+        for (; t + 4 <= B->t_hi; t += 4) {
+            const uint32_t ids[4] = {t, t + 1, t + 2, t + 3};
+            double fv4[3][4];
+            /* every lane's fv is stored (the gather reads only the loaded ones) */
+            (void)tri_pressure4(s, ids, 1, NULL, fv4, s->tri_w + t);
+            double *fv = s->tri_fv + 3 * (size_t)t;
+            for (int e = 0; e < 4; e++)
+                for (int d = 0; d < 3; d++) fv[3 * e + d] = fv4[d][e];
         }
-    for (; k < B->t_hi; k++) {
-        const uint32_t t = s->btri[k];
-        tri_pressure(s, t, 1, s->tri_fv + 3 * (size_t)t, s->tri_w + t);
-    }
+    for (; t < B->t_hi; t++) tri_pressure(s, t, 1, s->tri_fv + 3 * (size_t)t, s->tri_w + t);
 }
 
 static void pressure_gather(sf_sim_t *s, uint32_t lo, uint32_t hi)
@@ -369,14 +365,19 @@ static void pressure_gather(sf_sim_t *s, uint32_t lo, uint32_t hi)
     const double *restrict fv = s->tri_fv;
     const uint8_t *restrict on = s->tri_on;
     for (uint32_t i = lo; i < hi; i++) {
-        double *fi = s->f + 4 * (size_t)i;
+        /* the sums in registers: through f_i in memory each add waited for the store
+         * of the one before (a fifth of a two-thread pressure step) */
+        double *fi = s->f + 4 * (size_t)i, fx = fi[0], fy = fi[1], fz = fi[2];
         for (uint32_t k = row[i]; k < row[i + 1]; k++) {
             const uint32_t t = tr[k];
             if (!on[t]) continue;
-            fi[0] += fv[3 * t];
-            fi[1] += fv[3 * t + 1];
-            fi[2] += fv[3 * t + 2];
+            fx += fv[3 * t];
+            fy += fv[3 * t + 1];
+            fz += fv[3 * t + 2];
         }
+        fi[0] = fx;
+        fi[1] = fy;
+        fi[2] = fz;
     }
 }
 

@@ -187,9 +187,10 @@ START_TEST(any_partition_same_bits)
 }
 END_TEST
 
-/* With pressure and threads each block computes the triangles of its lowest vertices
- * (s->btri): every triangle once, in its block, ascending; random re-partitions change
- * no bit against one thread (undamped and damped, 2 and 3 threads). */
+/* The triangles are in the order of their lowest vertex, so with pressure and threads
+ * each block computes a range of them, those of its lowest vertices: every triangle
+ * once, in its block; random re-partitions change no bit against one thread (undamped
+ * and damped, 2 and 3 threads). */
 START_TEST(pressure_triangles_by_block)
 {
     const uint32_t T = 2 + (uint32_t)(_i & 1);
@@ -204,7 +205,9 @@ START_TEST(pressure_triangles_by_block)
         o.threads = k ? T : 1;
         ck_assert_int_eq(sf_sim_create(k ? &b : &a, m, &o), SF_OK);
     }
-    ck_assert_ptr_nonnull(b->btri);
+    ck_assert_ptr_nonnull(b->tri_fv);
+    for (uint32_t t = 1; t < b->nt; t++) /* in the order of the lowest vertex */
+        ck_assert_uint_le(sf__min3(b->tri + 3 * (size_t)(t - 1)), sf__min3(b->tri + 3 * (size_t)t));
     uint64_t rng = 777;
     for (int call = 0; call < 8; call++) {
         ck_assert_int_eq(sf_sim_step(a, 40), SF_OK);
@@ -214,11 +217,9 @@ START_TEST(pressure_triangles_by_block)
         for (int k = 0; k < b->nblocks; k++) {
             const sf__block *B = b->blk + k;
             ck_assert_uint_eq(B->t_lo, seen);
-            for (uint32_t p = B->t_lo; p < B->t_hi; p++) {
-                const uint32_t *v = b->tri + 3 * (size_t)b->btri[p];
-                const uint32_t lo = v[0] < v[1] ? (v[0] < v[2] ? v[0] : v[2]) : (v[1] < v[2] ? v[1] : v[2]);
+            for (uint32_t t = B->t_lo; t < B->t_hi; t++) {
+                const uint32_t lo = sf__min3(b->tri + 3 * (size_t)t);
                 ck_assert(lo >= B->lo && lo < B->hi);
-                if (p > B->t_lo) ck_assert_uint_gt(b->btri[p], b->btri[p - 1]);
             }
             seen = B->t_hi;
         }
