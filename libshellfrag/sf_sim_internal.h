@@ -323,11 +323,12 @@ int sf__sim_have_avx2(void);
 /* The pressure geometry of the triangles t[0..3] with AVX2 (sf_sim_pressure_avx2.c; only
  * when s->simd): the force P0 n / 3 of triangle t[e] at x on each of its vertices,
  * added to f for the lanes whose bit is set in `on` (in lane order), or with f NULL
- * stored in fv[d][e]; a[e] = P0 (sw / 18) / 2, its swept-volume work from xprev to x
- * before the weight on + was_on: the operations of the scalar tri_pressure and its
- * force update (sf_sim_step.c) in each lane, bitwise. */
-void sf__sim_pressure4_avx2(const sf_sim_t *s, const uint32_t t[4], unsigned on, double *f,
-                            double fv[3][4], double a[4]);
+ * stored for every lane as rows fv[3 e .. 3 e + 2] (triangles t[0] .. t[0] + 3 of
+ * tri_fv); w[e] = (P0 (sw / 18) / 2) ends[e], its swept-volume work from xprev to x
+ * weighted by the ends it was loaded at (0.0 where ends[e] = 0): the operations of the
+ * scalar tri_pressure and its force update (sf_sim_step.c) in each lane, bitwise. */
+void sf__sim_pressure4_avx2(const sf_sim_t *s, const uint32_t t[4], unsigned on,
+                            const double ends[4], double *f, double *fv, double w[4]);
 /* The blocks' node bounds bnd[0 .. nblocks] (0 = bnd[0] < bnd[1] < .. < bnd[nblocks] =
  * n) and their incoming springs; SF_ENOMEM leaves the old partition. Only between
  * steps: no deferred drift may be pending (one_step). */

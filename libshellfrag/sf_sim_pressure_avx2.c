@@ -96,9 +96,25 @@ AVX2 void scatter4(double *f, const uint32_t *tri, const uint32_t t[4], unsigned
     }
 }
 
+/* The four lanes' rows [fx fy fz] to fv[0 .. 11] (four consecutive triangles of
+ * tri_fv): full-width stores that overlap, each writing over the 0 of the one before,
+ * and the last one's z alone (fv[12] is the next triangle's, maybe another thread's). */
+AVX2 void store_rows(double *fv, __m256d X, __m256d Y, __m256d Z)
+{
+    const __m256d zero = _mm256_setzero_pd();
+    const __m256d a = _mm256_unpacklo_pd(X, Y), b = _mm256_unpackhi_pd(X, Y);
+    const __m256d c = _mm256_unpacklo_pd(Z, zero), d = _mm256_unpackhi_pd(Z, zero);
+    _mm256_storeu_pd(fv, _mm256_permute2f128_pd(a, c, 0x20));
+    _mm256_storeu_pd(fv + 3, _mm256_permute2f128_pd(b, d, 0x20));
+    _mm256_storeu_pd(fv + 6, _mm256_permute2f128_pd(a, c, 0x31));
+    const __m256d r3 = _mm256_permute2f128_pd(b, d, 0x31);
+    _mm_storeu_pd(fv + 9, _mm256_castpd256_pd128(r3));
+    _mm_store_sd(fv + 11, _mm256_extractf128_pd(r3, 1));
+}
+
 __attribute__((target("avx2"))) void sf__sim_pressure4_avx2(const sf_sim_t *s, const uint32_t t[4],
-                                                             unsigned on, double *f,
-                                                             double fv[3][4], double a[4])
+                                                             unsigned on, const double ends[4],
+                                                             double *f, double *fv, double w[4])
 {
     v3 x0, x1, x2, p0, p1, p2;
     vertex4(s->x, s->tri, t, 0, &x0.x, &x0.y, &x0.z);
@@ -112,29 +128,26 @@ __attribute__((target("avx2"))) void sf__sim_pressure4_avx2(const sf_sim_t *s, c
     const __m256d fx = _mm256_div_pd(_mm256_mul_pd(P, n1.x), three);
     const __m256d fy = _mm256_div_pd(_mm256_mul_pd(P, n1.y), three);
     const __m256d fz = _mm256_div_pd(_mm256_mul_pd(P, n1.z), three);
-    if (f) {
-        scatter4(f, s->tri, t, on, fx, fy, fz);
-    } else {
-        _mm256_storeu_pd(fv[0], fx);
-        _mm256_storeu_pd(fv[1], fy);
-        _mm256_storeu_pd(fv[2], fz);
-    }
+    if (f) scatter4(f, s->tri, t, on, fx, fy, fz);
+    else store_rows(fv, fx, fy, fz);
     const v3 n0 = area4(p0, p1, p2), nh = area4(mid4(p0, x0), mid4(p1, x1), mid4(p2, x2));
     __m256d sw = _mm256_setzero_pd();
     sw = _mm256_add_pd(sw, swept4(x0.x, x1.x, x2.x, p0.x, p1.x, p2.x, n0.x, nh.x, n1.x));
     sw = _mm256_add_pd(sw, swept4(x0.y, x1.y, x2.y, p0.y, p1.y, p2.y, n0.y, nh.y, n1.y));
     sw = _mm256_add_pd(sw, swept4(x0.z, x1.z, x2.z, p0.z, p1.z, p2.z, n0.z, nh.z, n1.z));
-    const __m256d w = _mm256_mul_pd(_mm256_mul_pd(P, _mm256_div_pd(sw, _mm256_set1_pd(18.0))),
+    const __m256d a = _mm256_mul_pd(_mm256_mul_pd(P, _mm256_div_pd(sw, _mm256_set1_pd(18.0))),
                                     _mm256_set1_pd(0.5));
-    _mm256_storeu_pd(a, w);
+    const __m256d e = _mm256_loadu_pd(ends);
+    const __m256d loaded = _mm256_cmp_pd(e, _mm256_setzero_pd(), _CMP_NEQ_OQ);
+    _mm256_storeu_pd(w, _mm256_and_pd(loaded, _mm256_mul_pd(a, e)));
 }
 
 #else /* the scalar loop only (s->simd is 0) */
 
-void sf__sim_pressure4_avx2(const sf_sim_t *s, const uint32_t t[4], unsigned on, double *f,
-                            double fv[3][4], double a[4])
+void sf__sim_pressure4_avx2(const sf_sim_t *s, const uint32_t t[4], unsigned on,
+                            const double ends[4], double *f, double *fv, double w[4])
 {
-    (void)s; (void)t; (void)on; (void)f; (void)fv; (void)a;
+    (void)s; (void)t; (void)on; (void)ends; (void)f; (void)fv; (void)w;
 }
 
 #endif

@@ -294,17 +294,18 @@ ALWAYS_INLINE int tri_pressure(sf_sim_t *s, uint32_t t, int advanced, double fv[
 
 /* tri_pressure of the triangles t[0..3], the geometry four at a time (AVX2: only when
  * s->simd): w[e] of t[e], and the forces of the loaded ones added to f (pressure_scatter)
- * or, with f NULL, in fv[d][e] (pressure_tris); bit e of the result: t[e] is loaded. */
-static unsigned tri_pressure4(sf_sim_t *s, const uint32_t t[4], int advanced, double *f,
-                              double fv[3][4], double w[4])
+ * or, with f NULL, all four as rows of fv (t = t[0] .. t[0] + 3 of tri_fv: pressure_tris). */
+static void tri_pressure4(sf_sim_t *s, const uint32_t t[4], int advanced, double *f,
+                          double *fv, double w[4])
 {
     unsigned on = 0;
-    int ends[4];
-    for (int e = 0; e < 4; e++) on |= (unsigned)tri_flags(s, t[e], advanced, ends + e) << e;
-    double a[4];
-    sf__sim_pressure4_avx2(s, t, on, f, fv, a);
-    for (int e = 0; e < 4; e++) w[e] = ends[e] ? a[e] * (double)ends[e] : 0.0;
-    return on;
+    double ends[4];
+    for (int e = 0; e < 4; e++) {
+        int k;
+        on |= (unsigned)tri_flags(s, t[e], advanced, &k) << e;
+        ends[e] = (double)k;
+    }
+    sf__sim_pressure4_avx2(s, t, on, ends, f, fv, w);
 }
 
 /* The force fv of triangle t on each of its vertices. */
@@ -349,12 +350,8 @@ static void pressure_tris(sf_sim_t *s, const sf__block *B)
     if (s->simd)
         for (; t + 4 <= B->t_hi; t += 4) {
             const uint32_t ids[4] = {t, t + 1, t + 2, t + 3};
-            double fv4[3][4];
             /* every lane's fv is stored (the gather reads only the loaded ones) */
-            (void)tri_pressure4(s, ids, 1, NULL, fv4, s->tri_w + t);
-            double *fv = s->tri_fv + 3 * (size_t)t;
-            for (int e = 0; e < 4; e++)
-                for (int d = 0; d < 3; d++) fv[3 * e + d] = fv4[d][e];
+            tri_pressure4(s, ids, 1, NULL, s->tri_fv + 3 * (size_t)t, s->tri_w + t);
         }
     for (; t < B->t_hi; t++) tri_pressure(s, t, 1, s->tri_fv + 3 * (size_t)t, s->tri_w + t);
 }
