@@ -184,6 +184,7 @@ struct sf_sim {
      * sums) */
     double *tri_fv;      /* [nt][3] P0 n / 3 (valid where tri_on) */
     double *tri_w;       /* [nt] work term, 0 where the triangle was and is unloaded */
+    double *tri_wc;      /* [SF__WORK_CHUNKS(nt)] the sums of tri_w by chunk */
     uint32_t *ntri_row;  /* [n+1] node -> its triangles ntri[ntri_row[i] .. ntri_row[i+1]) */
     uint32_t *ntri;      /* [3 nt] ascending triangle ids */
     uint8_t *sp_on;    /* [ne] internal order: k > 0 (unbroken), NULL without pressure: the
@@ -271,6 +272,14 @@ struct sf_sim {
  * 50 steps, a quarter of the benchmark's run), and a boundary moves halfway a check. */
 #define SF__BALANCE_EVERY 50
 #define SF__BALANCE_FIRST 8
+
+/* The pressure work of a step is summed by chunks of SF__WORK_CHUNK triangles (in
+ * triangle order within a chunk, then the chunks' sums in order), the same with any
+ * thread count: with threads each sums a range of the chunks. A plain sum in triangle
+ * order was one chain of dependent adds on one thread while the others waited (~50 us
+ * of a 700 us two-thread pressure step at N = 23,000). */
+#define SF__WORK_CHUNK 64u
+#define SF__WORK_CHUNKS(nt) (((nt) + SF__WORK_CHUNK - 1) / SF__WORK_CHUNK)
 
 /* The lowest of a triangle's three vertices: its place in the triangle order
  * (sf_sim_build.c) and the block it belongs to (sf_sim_balance.c). */

@@ -319,22 +319,33 @@ static void add_tri_force(sf_sim_t *s, uint32_t t, const double fv[3])
     }
 }
 
+/* Triangle t's work term w into the step's sum as SF__WORK_CHUNK defines it: *chunk
+ * sums a chunk's terms, which go into *work at the chunk's end. */
+static inline void add_work(double *work, double *chunk, uint32_t t, uint32_t nt, double w)
+{
+    *chunk += w;
+    if ((t + 1) % SF__WORK_CHUNK == 0 || t + 1 == nt) {
+        *work += *chunk;
+        *chunk = 0;
+    }
+}
+
 /* Pressure forces and work on one thread: triangle by triangle, each adding its force to
  * its vertices (f_n gets its triangles' forces in triangle order). */
 static void pressure_scatter(sf_sim_t *s, int advanced)
 {
-    double work = 0, w, fv[3];
+    double work = 0, chunk = 0, w, fv[3];
     uint32_t t = 0;
     if (s->simd)
         for (; t + 4 <= s->nt; t += 4) {
             const uint32_t ids[4] = {t, t + 1, t + 2, t + 3};
             double w4[4];
             tri_pressure4(s, ids, advanced, s->f, NULL, w4);
-            for (int e = 0; e < 4; e++) work += w4[e];
+            for (uint32_t e = 0; e < 4; e++) add_work(&work, &chunk, t + e, s->nt, w4[e]);
         }
     for (; t < s->nt; t++) {
         const int on = tri_pressure(s, t, advanced, fv, &w);
-        work += w;
+        add_work(&work, &chunk, t, s->nt, w);
         if (on) add_tri_force(s, t, fv);
     }
     s->w_press += work;
@@ -378,10 +389,23 @@ static void pressure_gather(sf_sim_t *s, uint32_t lo, uint32_t hi)
     }
 }
 
+/* The work terms' sums of the chunks [c_lo, c_hi) into tri_wc (each thread a range). */
+static void pressure_chunks(sf_sim_t *s, uint32_t c_lo, uint32_t c_hi)
+{
+    for (uint32_t c = c_lo; c < c_hi; c++) {
+        const uint32_t lo = c * SF__WORK_CHUNK;
+        const uint32_t hi = s->nt - lo > SF__WORK_CHUNK ? lo + SF__WORK_CHUNK : s->nt;
+        double sum = 0;
+        for (uint32_t t = lo; t < hi; t++) sum += s->tri_w[t];
+        s->tri_wc[c] = sum;
+    }
+}
+
+/* The step's work: the chunks' sums in order (add_work's sum). */
 static void pressure_work(sf_sim_t *s)
 {
     double work = 0;
-    for (uint32_t t = 0; t < s->nt; t++) work += s->tri_w[t];
+    for (uint32_t c = 0; c < SF__WORK_CHUNKS(s->nt); c++) work += s->tri_wc[c];
     s->w_press += work;
 }
 
@@ -572,6 +596,8 @@ static void team_forces(sf_sim_t *s, int t)
     for (int b = t; b < s->nblocks; b += T) pressure_tris(s, s->blk + b);
     team_sync(s);
     for (int b = t; b < s->nblocks; b += T) pressure_gather(s, s->blk[b].lo, s->blk[b].hi);
+    const uint32_t nc = SF__WORK_CHUNKS(s->nt);
+    pressure_chunks(s, (uint32_t)((uint64_t)nc * t / T), (uint32_t)((uint64_t)nc * (t + 1) / T));
     team_sync(s);
     if (t == 0) {
         pressure_work(s);

@@ -322,6 +322,12 @@ START_TEST(kernels_same_bits)
     ck_assert_int_eq(sf_sim_step(a, 300), SF_OK);
     ck_assert_int_eq(sf_sim_step(b, 300), SF_OK);
     ck_assert(memcmp(sf_sim_velocities(a, NULL), sf_sim_velocities(b, NULL), 24 * a->n) == 0);
+    if (pressure) { /* the work by chunks of triangles: scalar and AVX2, 1 and 2 threads */
+        sf_sim_energy ea = {.struct_size = sizeof ea}, eb = {.struct_size = sizeof eb};
+        ck_assert_int_eq(sf_sim_get_energy(a, &ea), SF_OK);
+        ck_assert_int_eq(sf_sim_get_energy(b, &eb), SF_OK);
+        ck_assert(ea.pressure_work != 0 && ea.pressure_work == eb.pressure_work);
+    }
     assert_same_and_free(a, b, m);
 }
 END_TEST
