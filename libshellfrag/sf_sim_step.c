@@ -352,9 +352,10 @@ static void pressure_scatter(sf_sim_t *s, int advanced)
 }
 
 /* The same shared by threads, in three passes: pressure_tris over each block's
- * triangles (into tri_fv, tri_w), pressure_gather over nodes (each adds its triangles' forces in
- * triangle order: the sums of pressure_scatter), pressure_work (serial, in triangle
- * order: its sum). */
+ * triangles (into tri_fv, tri_w); pressure_gather over nodes (each adds its triangles'
+ * forces in triangle order: the sums of pressure_scatter) and pressure_chunks over
+ * ranges of the work's chunks; pressure_work (serial: the chunks' sums in order, the
+ * sum of add_work). */
 static void pressure_tris(sf_sim_t *s, const sf__block *B)
 {
     uint32_t t = B->t_lo;
