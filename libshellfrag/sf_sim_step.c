@@ -577,25 +577,30 @@ static void serial_forces(sf_sim_t *s, int advanced)
 
 static void team_sync(sf_sim_t *s);
 
+/* Whether the threads of this parallel region share the pressure passes (team_forces;
+ * the triangles of each block come with its springs, step_part). */
+static int pressure_threaded(const sf_sim_t *s)
+{
+    return s->opt.p0 > 0 && omp_get_num_threads() > 1 && s->tri_fv;
+}
+
 /* serial_forces inside a parallel region (every thread t of the team calls it): with
  * more than one thread and pressure, hinges on one thread (their forces come first in
- * every f_n, as in serial_forces), the pressure passes over triangles and over the node
- * blocks shared out, the rest on one thread. */
+ * every f_n, as in serial_forces), the gather of the triangles' forces (computed with
+ * each block's springs) and the work's chunks shared out, the rest on one thread. */
 static void team_forces(sf_sim_t *s, int t)
 {
     const int T = omp_get_num_threads(); /* the team's size, also in the step team */
-    if (!(s->opt.p0 > 0) || T == 1 || !s->tri_fv) {
+    if (!pressure_threaded(s)) {
         if (t == 0) serial_forces(s, 1);
         team_sync(s);
         return;
     }
-    if (t == 0) {
-        s->n_hcand = 0;
-        if (s->nh) hinge_forces(s);
+    if (t == 0) s->n_hcand = 0;
+    if (s->nh) {
+        if (t == 0) hinge_forces(s);
+        team_sync(s);
     }
-    team_sync(s);
-    for (int b = t; b < s->nblocks; b += T) pressure_tris(s, s->blk + b);
-    team_sync(s);
     for (int b = t; b < s->nblocks; b += T) pressure_gather(s, s->blk[b].lo, s->blk[b].hi);
     const uint32_t nc = SF__WORK_CHUNKS(s->nt);
     pressure_chunks(s, (uint32_t)((uint64_t)nc * t / T), (uint32_t)((uint64_t)nc * (t + 1) / T));
@@ -813,9 +818,14 @@ static void step_part(sf_sim_t *s, int t, const sf__step_plan *p)
     /* every thread reads the same flags after the barrier: all skip, or none */
     if (any_diverged(s)) return;
     k = 0;
+    /* the triangles' pressure (team_forces gathers it) with the block's springs: one
+     * barrier a step less than a phase of its own, and the balance weighs it in the
+     * block's busy time (in one process taking turns, N = 23,000, two threads: alike) */
+    const int tris = !p->fused && pressure_threaded(s);
     while ((b = take_block(s, PHASE_FORCES, t, &k)) >= 0) {
         const double t0 = T > 1 ? omp_get_wtime() : 0;
         block_forces(s, b, p->hkick, p->pre);
+        if (tris) pressure_tris(s, s->blk + b);
         if (T > 1) s->blk[b].busy += omp_get_wtime() - t0; /* for sf__sim_balance */
     }
     if (!p->fused) {
