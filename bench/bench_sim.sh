@@ -116,13 +116,16 @@ for c in "impact --v0 0.005" "pressure --p0 0.003"; do
         $PIN $k $B/bin/sf-$1 --nodes 23000 --seed 1 $2 $3 --steps 1000 --threads 1 --progress 100000 2>/dev/null > "$T/d"
         best=$(awk -v a=$best -v b=$(field "$T/d" ns_per_spring_step) 'BEGIN{print (b < a) ? b : a}')
     done; done
+    mem1=$(field "$T/d" mem_bytes_per_node)
     best2=1e9
     for r in 1 2; do
         OMP_PROC_BIND=true $B/bin/sf-$1 --nodes 23000 --seed 1 $2 $3 --steps 1000 --threads 2 --progress 100000 2>/dev/null > "$T/d"
         best2=$(awk -v a=$best2 -v b=$(field "$T/d" ns_per_spring_step) 'BEGIN{print (b < a) ? b : a}')
     done
-    printf "  %-9s %s %s: %.3g ns per spring per step, 2 threads %.3g (%.2fx)\n" "$1" "$2" "$3" "$best" "$best2" \
-        "$(awk -v a=$best -v b=$best2 'BEGIN{print a / b}')"
+    mem2=$(field "$T/d" mem_bytes_per_node)
+    printf "  %-9s %s %s: %.3g ns per spring per step, 2 threads %.3g (%.2fx); %.0f B/node, 2 threads %.0f\n" \
+        "$1" "$2" "$3" "$best" "$best2" \
+        "$(awk -v a=$best -v b=$best2 'BEGIN{print a / b}')" "$mem1" "$mem2"
 done
 echo "ns = nanoseconds per initial spring per step; broken = ours/LAMMPS after the run (1 thread);"
 echo "other core = ours 1t pinned to the other core; 2t ideal = 1 + (1t / other core), the"
