@@ -190,7 +190,8 @@ END_TEST
 /* The triangles are in the order of their lowest vertex, so with pressure and threads
  * each block computes a range of them, those of its lowest vertices: every triangle
  * once, in its block; random re-partitions change no bit against one thread (undamped
- * and damped, 2 and 3 threads). */
+ * and damped, 2 and 3 threads; with bending too, whose hinge forces come before the
+ * pressure in every f_n). */
 START_TEST(pressure_triangles_by_block)
 {
     const uint32_t T = 2 + (uint32_t)(_i & 1);
@@ -201,7 +202,11 @@ START_TEST(pressure_triangles_by_block)
         ck_assert_int_eq(SF_SIM_OPTIONS_DEFAULT(&o), SF_OK);
         o.p0 = 0.1; /* membrane strain P R / (2 E h) = 0.05, above eps_c: it breaks */
         o.pressure_mode = SF_PRESSURE_INTACT;
-        o.zeta = _i < 2 ? 0.0 : 0.5;
+        o.zeta = (_i & 2) ? 0.5 : 0.0;
+        if (_i >= 4) {
+            o.bending = 1;
+            o.thickness = 0.05;
+        }
         o.threads = k ? T : 1;
         ck_assert_int_eq(sf_sim_create(k ? &b : &a, m, &o), SF_OK);
     }
@@ -652,7 +657,7 @@ int main(void)
     TCase *c = tcase_create("partition");
     tcase_set_timeout(c, 120);
     tcase_add_loop_test(c, any_partition_same_bits, 0, 4);
-    tcase_add_loop_test(c, pressure_triangles_by_block, 0, 4);
+    tcase_add_loop_test(c, pressure_triangles_by_block, 0, 6);
     tcase_add_test(c, balance_follows_speeds);
     tcase_add_test(c, balance_windows_grow);
     tcase_add_loop_test(c, sort_u64_matches_qsort, 0, 3);
