@@ -340,7 +340,9 @@ SF_API SF_NODISCARD int sf_sim_copy_breaks(const sf_sim_t *sim, sf_sim_break *bu
  *  @return SF_OK, SF_EINVAL, SF_EIO or SF_ESTATE (the state diverged: nothing written).
  *  @since 0.1.0 */
 SF_API SF_NODISCARD int sf_sim_save(const sf_sim_t *sim, const char *path);
-/** Load a simulation saved by sf_sim_save() (callbacks and output are not saved).
+/** Load a simulation saved by sf_sim_save() (callbacks and output are not saved). Files
+ *  are of format 2 since the release after 0.1.0 (the triangles in a new order); the
+ *  format 1 files of 0.1.0 are refused with SF_EFORMAT, naming both versions.
  *  @return SF_OK, SF_EINVAL, SF_EIO, SF_EFORMAT (truncated, corrupted, bad magic or
  *          version, inconsistent content) or SF_ENOMEM. @since 0.1.0 */
 SF_API SF_NODISCARD int sf_sim_load(sf_sim_t **out, const char *path);
