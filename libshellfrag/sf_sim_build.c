@@ -1,5 +1,5 @@
-/* Building a simulation: network validation, row order, thresholds, hinges, time step,
- * thread blocks, initial loads. Shared by sf_sim_create(), sf_sim_create_network() and
+/* Building a simulation: network validation, row order, triangle order, thresholds,
+ * hinges, time step, thread blocks, initial loads. Shared by sf_sim_create(), sf_sim_create_network() and
  * sf_sim_load(). */
 #include <omp.h>
 #include <stdlib.h>

@@ -352,7 +352,8 @@ static void pressure_scatter(sf_sim_t *s, int advanced)
 }
 
 /* The same shared by threads, in three passes: pressure_tris over each block's
- * triangles (into tri_fv, tri_w); pressure_gather over nodes (each adds its triangles'
+ * triangles (into tri_fv, tri_w; in the force phase, after the block's springs:
+ * step_part); pressure_gather over nodes (each adds its triangles'
  * forces in triangle order: the sums of pressure_scatter) and pressure_chunks over
  * ranges of the work's chunks; pressure_work (serial: the chunks' sums in order, the
  * sum of add_work). */
