@@ -126,10 +126,10 @@ size_t sf_sim_memory_bytes(const sf_sim_t *s)
 {
     if (!s) return 0;
     size_t n = s->n, e = s->ne, t = s->nt, h = s->nh;
-    /* per node: x [4], xpub, v, x0 [3], f [4], m, inv_m; defer; per spring: k0, si,
+    /* per node: x [4], xpub, v, x0 [3], f [4], m, inv_m; defer; per spring: k0,
      * int_of, cand, broken, the thresholds unless common */
     size_t b = sizeof *s + n * 8 * (4 + 3 * 3 + 4 + 2) + n + (n + 1) * 4 +
-               e * (sizeof(sf__spring) + 8 + 4 + 4 + 4 + 1 + (s->eps_th ? 8 : 0)) +
+               e * (sizeof(sf__spring) + 8 + 4 + 4 + 1 + (s->eps_th ? 8 : 0)) +
                SF__SGROUPS(e) * sizeof(sf__sgroup) /* ends, k, l0, lcrit */;
     if (s->xn != s->x) b += n * 32;
     b += (size_t)s->gcap * (32 * (3 + 1) + 8) + s->cap_in_g * 4; /* ghosts, staging in x; f */

@@ -48,7 +48,7 @@ static uint32_t remote_nodes(const sf_sim_t *s, const sf__block *B, const uint32
 {
     uint32_t k = 0, last = UINT32_MAX;
 #define SF_ADD(i) do { if ((i) != last) { out[k++] = (i); last = (i); } } while (0)
-    for (uint32_t p = B->in_lo; p < B->in_hi; p++) SF_ADD(s->si[s->in_sp[p]]);
+    for (uint32_t p = B->in_lo; p < B->in_hi; p++) SF_ADD(SF_SI(s, s->in_sp[p]));
     for (uint32_t c = B->c_lo; c < B->c_hi; c++) SF_ADD(s->sp[cross[c]].j);
 #undef SF_ADD
     return k;

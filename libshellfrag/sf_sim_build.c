@@ -20,7 +20,7 @@ void sf_sim_free(sf_sim_t *s)
         pthread_mutex_destroy(&s->team_mu);
     }
     void *p[] = {s->node_arena, s->xpub, s->defer, s->fd, s->m, s->x0, s->dloss, s->xprev, s->row, s->sp, s->sg,
-                 s->k0, s->eps_th, s->c, s->si, s->int_of, s->cand, s->broken, s->hinge_of, s->sp_tri,
+                 s->k0, s->eps_th, s->c, s->int_of, s->cand, s->broken, s->hinge_of, s->sp_tri,
                  s->tri, s->tri_sp, s->tri_on, s->tri_fv, s->tri_w, s->tri_wc, s->ntri_row, s->ntri, s->sp_on, s->hv, s->hs, s->hk, s->hth0, s->h_on, s->hcand, s->blk,
                  s->in_sp, s->cross, s->rem, s->ex, s->in_g, s->vgh, s->claim, s->flag, s->log, s->fresh_sp, s->fresh_h, s->out_dir, s->pvd_times, s->pvd_steps};
     for (size_t i = 0; i < sizeof p / sizeof p[0]; i++) free(p[i]);
@@ -99,7 +99,7 @@ static int build_hinges(sf_sim_t *s)
         s->hinge_of[q] = UINT32_MAX;
         if (t2[q] == UINT32_MAX) continue;
         const uint32_t *A = s->tri + 3 * t1[q], *B = s->tri + 3 * t2[q];
-        uint32_t i = s->si[q], j = s->sp[q].j, a = i, b = j, c = 0, d = 0;
+        uint32_t i = SF_SI(s, q), j = s->sp[q].j, a = i, b = j, c = 0, d = 0;
         /* orient the edge as it runs in triangle A (a -> b), c its third vertex */
         for (int e = 0; e < 3; e++) {
             if (A[e] == i && A[(e + 1) % 3] == j) { a = i; b = j; c = A[(e + 2) % 3]; }
@@ -139,7 +139,7 @@ static void time_step_limit(sf_sim_t *s)
 {
     double w2 = 0;
     for (uint32_t q = 0; q < s->ne; q++) {
-        double a = SF_SK(s, q) * (s->inv_m[s->si[q]] + s->inv_m[s->sp[q].j]);
+        double a = SF_SK(s, q) * (s->inv_m[SF_SI(s, q)] + s->inv_m[s->sp[q].j]);
         if (a > w2) w2 = a;
     }
     double w2h = 0;
@@ -291,7 +291,7 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
     if (!s->sg) goto nomem;
     memset(s->sg, 0, sizeof *s->sg * SF__SGROUPS(ne));
     ALLOC(s->k0, ne); ALLOC(s->eps_th, ne);
-    ALLOC(s->si, ne); ALLOC(s->int_of, ne); ALLOC(s->cand, ne); ALLOC(s->broken, ne);
+    ALLOC(s->int_of, ne); ALLOC(s->cand, ne); ALLOC(s->broken, ne);
     ALLOC(key, ne);
     memcpy(s->xpub, net->x, sizeof *s->x * 3 * n);
     memcpy(s->x0, net->x, sizeof *s->x * 3 * n);
@@ -317,13 +317,13 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
                               (unsigned)e);
                 goto fail;
             }
-            s->si[q] = (uint32_t)(tmp[2 * q] >> 32);
+            const uint32_t i = (uint32_t)(tmp[2 * q] >> 32);
             s->sp[q].j = (uint32_t)tmp[2 * q];
             s->sp[q].ext = e;
-            s->sg[q / 4].e4[2 * (q % 4)] = 4 * s->si[q];
+            s->sg[q / 4].e4[2 * (q % 4)] = 4 * i; /* SF_SI */
             s->sg[q / 4].e4[2 * (q % 4) + 1] = 4 * s->sp[q].j;
             s->int_of[e] = q;
-            const double *xi = net->x + 3 * s->si[q], *xj = net->x + 3 * s->sp[q].j;
+            const double *xi = net->x + 3 * i, *xj = net->x + 3 * s->sp[q].j;
             double dx = xj[0] - xi[0], dy = xj[1] - xi[1], dz = xj[2] - xi[2];
             SF_SL0(s, q) = net->l0 ? net->l0[e] : sqrt(dx * dx + dy * dy + dz * dz);
             SF_SK(s, q) = s->k0[q] = net->k[e];
@@ -344,7 +344,7 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
             s->eps_th = NULL;
         }
     }
-    for (uint32_t q = 0; q < ne; q++) s->row[s->si[q] + 1]++;
+    for (uint32_t q = 0; q < ne; q++) s->row[SF_SI(s, q) + 1]++;
     for (uint32_t i = 0; i < n; i++) s->row[i + 1] += s->row[i];
     /* the node arrays, sized by the ghost slots, which depend on the rows */
     s->simd = sf__sim_have_avx2() && n < (1u << 30); /* 4 j fits 32 bits */
@@ -360,7 +360,7 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
         }
     if (opt->zeta > 0) {
         for (uint32_t q = 0; q < ne; q++) {
-            double mi = s->m[s->si[q]], mj = s->m[s->sp[q].j];
+            double mi = s->m[SF_SI(s, q)], mj = s->m[s->sp[q].j];
             s->c[q] = opt->zeta * 2.0 * sqrt(SF_SK(s, q) * mi * mj / (mi + mj));
         }
     }

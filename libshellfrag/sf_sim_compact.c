@@ -66,7 +66,6 @@ static void move_spring(sf_sim_t *s, uint32_t q, uint32_t p)
     gp->l0[lp] = gq->l0[lq];
     gp->lc[lp] = gq->lc[lq];
     s->sp[p] = s->sp[q];
-    s->si[p] = s->si[q];
     s->k0[p] = s->k0[q];
     if (s->eps_th) s->eps_th[p] = s->eps_th[q];
     if (s->c) s->c[p] = s->c[q];
@@ -82,7 +81,7 @@ static void move_spring(sf_sim_t *s, uint32_t q, uint32_t p)
 static void save_broken(const sf_sim_t *s, uint32_t q, broken_rec *r)
 {
     r->sp = s->sp[q];
-    r->si = s->si[q];
+    r->si = SF_SI(s, q);
     r->hinge = s->hinge_of ? s->hinge_of[q] : UINT32_MAX;
     r->tri[0] = s->sp_tri ? s->sp_tri[2 * q] : UINT32_MAX;
     r->tri[1] = s->sp_tri ? s->sp_tri[2 * q + 1] : UINT32_MAX;
@@ -102,7 +101,6 @@ static void put_broken(sf_sim_t *s, uint32_t p, const broken_rec *r)
     g->l0[l] = r->l0;
     g->lc[l] = INFINITY;
     s->sp[p] = r->sp;
-    s->si[p] = r->si;
     s->k0[p] = r->k0;
     if (s->eps_th) s->eps_th[p] = r->eps;
     if (s->c) s->c[p] = 0;

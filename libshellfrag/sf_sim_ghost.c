@@ -51,7 +51,7 @@ int sf__sim_ghost_keys(const sf_sim_t *s, const uint32_t *bnd, const uint32_t *c
     if (!k) return SF_ENOMEM;
     size_t m = 0;
     for (uint32_t c = 0; c < mc; c++) {
-        const uint32_t q = cross[c], i = s->si[q], j = s->sp[q].j;
+        const uint32_t q = cross[c], i = SF_SI(s, q), j = s->sp[q].j;
         k[m++] = SF_KEY(sf__block_of(bnd, nb, i), j); /* i's block reads j */
         k[m++] = SF_KEY(sf__block_of(bnd, nb, j), i); /* j's block reads i */
     }
@@ -125,7 +125,7 @@ void sf__sim_ghost_apply(sf_sim_t *s, const uint64_t *keys, const uint64_t *ex, 
             s->sg[q >> 2].e4[2 * (q & 3) + 1] = 4 * (n + slot_of(keys, B->g_lo, B->g_hi, b, s->sp[q].j));
         }
         for (uint32_t p = B->in_lo; p < B->in_hi; p++)
-            s->in_g[p] = 4 * (n + slot_of(keys, B->g_lo, B->g_hi, b, s->si[s->in_sp[p]]));
+            s->in_g[p] = 4 * (n + slot_of(keys, B->g_lo, B->g_hi, b, SF_SI(s, s->in_sp[p])));
     }
     memcpy(s->ex, ex, sizeof *ex * nk);
     for (int b = 0; b < s->nblocks; b++) {

@@ -44,6 +44,9 @@ typedef struct sf__sgroup {
 #define SF_SK(s, q) ((s)->sg[(q) >> 2].k[(q) & 3])
 #define SF_SL0(s, q) ((s)->sg[(q) >> 2].l0[(q) & 3])
 #define SF_SLC(s, q) ((s)->sg[(q) >> 2].lc[(q) & 3])
+/* The lower node i of spring q: its record holds 4 i (exact: n <= UINT32_MAX / 4,
+ * sf_sim.c), so no array of its own (4 bytes a spring, 12 a node). */
+#define SF_SI(s, q) ((s)->sg[(q) >> 2].e4[2 * ((q) & 3)] >> 2)
 
 /* From this many nodes on the SIMD kernels prefetch the far ends x_j, f_j of the springs
  * ahead. Below, the positions and forces (64 bytes a node) stay in the caches and the
@@ -165,7 +168,6 @@ struct sf_sim {
     double *eps_th;  /* [ne] breaking strain; NULL when all are eps_common (sf__sim_eps) */
     double eps_common;
     double *c;       /* [ne] dashpot coefficient zeta 2 sqrt(k mu), NULL if zeta == 0 */
-    uint32_t *si;    /* [ne] lower node i of each spring */
     uint32_t *int_of; /* [ne] external -> internal */
     uint32_t *cand;  /* [ne] break candidates, partitioned by block */
     uint8_t *broken; /* [ne] external order */

@@ -86,7 +86,7 @@ int sf_sim_save(const sf_sim_t *s, const char *path)
     put(&b, s->m, sizeof(double) * s->n);
     for (uint32_t e = 0; e < s->ne; e++) {
         uint32_t q = s->int_of[e];
-        put_u32(&b, s->si[q]);
+        put_u32(&b, SF_SI(s, q));
         put_u32(&b, s->sp[q].j);
     }
     for (uint32_t e = 0; e < s->ne; e++) put_f64(&b, SF_SL0(s, s->int_of[e]));
@@ -205,7 +205,7 @@ int sf_sim_load_buffer(sf_sim_t **out, const void *data, size_t size)
             SF_SK(s, q) = s->k0[q];
             SF_SLC(s, q) = SF_SL0(s, q) * (1.0 + sf__sim_eps(s, q));
             if (s->c) {
-                double mi = s->m[s->si[q]], mj = s->m[s->sp[q].j];
+                double mi = s->m[SF_SI(s, q)], mj = s->m[s->sp[q].j];
                 s->c[q] = s->opt.zeta * 2.0 * sqrt(s->k0[q] * mi * mj / (mi + mj));
             }
             continue;
@@ -296,7 +296,7 @@ static int vtp_write(const sf_sim_t *s, char *err, const char *path, const uint3
     fprintf(m, "</DataArray>\n</CellData>\n<Lines>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n");
     for (uint32_t e = 0; e < s->ne; e++) {
         uint32_t q = s->int_of[e];
-        fprintf(m, "%u %u\n", s->si[q], s->sp[q].j);
+        fprintf(m, "%u %u\n", SF_SI(s, q), s->sp[q].j);
     }
     fprintf(m, "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n");
     for (uint32_t e = 0; e < s->ne; e++) fprintf(m, "%llu\n", 2ULL * (e + 1));

@@ -289,7 +289,7 @@ AVX2 void group4(sf_sim_t *s, const sf__kern *K, const sf__sgroup *G, uint32_t q
         for (uint32_t e = 0; e < 4; e++)
             if (brk >> e & 1) {
                 cand[(*nc)++] = q + e;
-                if (predrift) sf__sim_defer_pair(s->defer, s->si[q + e], s->sp[q + e].j, hi);
+                if (predrift) sf__sim_defer_pair(s->defer, SF_SI(s, q + e), s->sp[q + e].j, hi);
             }
     add_pair(f, a0, j0, hi4, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0x00), d0), last);
     add_pair(f, a1, j1, hi4, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0x55), d1), last);
@@ -311,7 +311,7 @@ AVX2 void single(sf_sim_t *s, uint32_t q, uint32_t hi, uint32_t *cand, uint32_t 
     const double g = SF_SK(s, q) * (r - SF_SL0(s, q)) / r;
     if (__builtin_expect(r > SF_SLC(s, q), 0)) {
         cand[(*nc)++] = q;
-        if (predrift) sf__sim_defer_pair(s->defer, s->si[q], s->sp[q].j, hi);
+        if (predrift) sf__sim_defer_pair(s->defer, SF_SI(s, q), s->sp[q].j, hi);
     }
     add_pair(s->f, a4, j4, 4 * hi, _mm256_mul_pd(_mm256_set1_pd(g), d), last);
 }
@@ -343,7 +343,7 @@ AVX2 void single(sf_sim_t *s, uint32_t q, uint32_t hi, uint32_t *cand, uint32_t 
                 for (; q < qc; q += 4, G++)                                            \
                     grp(s, &K, G, q, qend, hi, cand, &nc, predrift, last, 0);          \
             /* down to a multiple of 4: the kick's vector path */                      \
-            const uint32_t done = q < qend ? s->si[q] & ~3u : kq;                      \
+            const uint32_t done = q < qend ? SF_SI(s, q) & ~3u : kq;                      \
             if (hkick != 0.0 && done > kq) {                                           \
                 bad |= kick(s, kq, done, hkick, predrift);                             \
                 kq = done;                                                             \
@@ -511,7 +511,7 @@ AVX2 void single_damped(sf_sim_t *s, uint32_t q, uint32_t hi, uint32_t *cand, ui
     const double g = SF_SK(s, q) * (r - SF_SL0(s, q)) / r + gd;
     if (__builtin_expect(r > SF_SLC(s, q), 0)) {
         cand[(*nc)++] = q;
-        if (predrift) sf__sim_defer_pair(s->defer, s->si[q], s->sp[q].j, hi);
+        if (predrift) sf__sim_defer_pair(s->defer, SF_SI(s, q), s->sp[q].j, hi);
     }
     damped_pair(s->f, s->fd, a4, j4, 4 * hi, _mm256_set1_pd(g), _mm256_set1_pd(gd), d, last);
 }
@@ -550,7 +550,7 @@ AVX2 void group4_damped(sf_sim_t *s, const sf__kern *K, const sf__sgroup *G, uin
         for (uint32_t e = 0; e < 4; e++)
             if (brk >> e & 1) {
                 cand[(*nc)++] = q + e;
-                if (predrift) sf__sim_defer_pair(s->defer, s->si[q + e], s->sp[q + e].j, hi);
+                if (predrift) sf__sim_defer_pair(s->defer, SF_SI(s, q + e), s->sp[q + e].j, hi);
             }
 #define SF_LANE(e) _mm256_permute4x64_pd(g, 0x55 * (e)), _mm256_permute4x64_pd(gd, 0x55 * (e))
     damped_pair(f, fd, a0, j0, hi4, SF_LANE(0), d0, last);

@@ -101,7 +101,7 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
     if (s->ghosts)
         p = damped ? sf__sim_incoming_damped_avx2(s, B, predrift) : sf__sim_incoming_avx2(s, B, predrift);
     for (; p < B->in_hi; p++) {
-        const uint32_t q = s->in_sp[p], i = s->si[q], j = sp[q].j;
+        const uint32_t q = s->in_sp[p], i = SF_SI(s, q), j = sp[q].j;
         /* x_i: another block's node, which its owner may be drifting (in place, with
          * ghosts): its ghost copy */
         const double *xi = s->ghosts ? x + s->in_g[p] : x + 4 * (size_t)i;
@@ -413,7 +413,7 @@ static void pressure_work(sf_sim_t *s)
 
 static double spring_strain(const sf_sim_t *s, uint32_t q, double *r_out)
 {
-    const double *xi = SF_X(s, s->si[q]), *xj = SF_X(s, s->sp[q].j);
+    const double *xi = SF_X(s, SF_SI(s, q)), *xj = SF_X(s, s->sp[q].j);
     double dx = xj[0] - xi[0], dy = xj[1] - xi[1], dz = xj[2] - xi[2];
     double r = sqrt(dx * dx + dy * dy + dz * dz);
     if (r_out) *r_out = r;
@@ -515,7 +515,7 @@ static void break_spring(sf_sim_t *s, uint32_t q)
 void sf__sim_unload_fresh(sf_sim_t *s)
 {
     for (size_t k = 0; k < s->n_fresh_sp; k++) {
-        uint32_t q = s->fresh_sp[k], i = s->si[q], j = s->sp[q].j;
+        uint32_t q = s->fresh_sp[k], i = SF_SI(s, q), j = s->sp[q].j;
         const double *xi = SF_X(s, i), *xj = SF_X(s, j);
         double d[3] = {xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]};
         double r = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
@@ -751,7 +751,7 @@ static void finish_predrift(sf_sim_t *s)
         bad |= (int)B->pre_bad;
         B->pre_bad = 0;
         for (uint32_t k = 0; k < B->n_cand; k++)
-            bad |= drift_deferred(s, s->si[cd[k]]) | drift_deferred(s, s->sp[cd[k]].j);
+            bad |= drift_deferred(s, SF_SI(s, cd[k])) | drift_deferred(s, s->sp[cd[k]].j);
     }
     s->predrift_bad = bad;
     if (s->ghosts) { /* in place, but for the ghosts: the next step fetches them */

@@ -40,6 +40,18 @@ static sf_sim_t *sim_n(const sf_mesh_t *m, uint32_t threads, double zeta)
 }
 
 /* Whether node i is in rem[lo, hi). */
+/* The row of an intact spring q (< row[n]): the node i with row[i] <= q < row[i + 1]. */
+static uint32_t row_of(const sf_sim_t *s, uint32_t q)
+{
+    uint32_t lo = 0, hi = s->n - 1;
+    while (lo < hi) {
+        const uint32_t mid = lo + (hi - lo + 1) / 2;
+        if (s->row[mid] <= q) lo = mid;
+        else hi = mid - 1;
+    }
+    return lo;
+}
+
 static int listed(const sf_sim_t *s, uint32_t lo, uint32_t hi, uint32_t i)
 {
     for (uint32_t p = lo; p < hi; p++)
@@ -70,7 +82,7 @@ static void assert_partition_consistent(const sf_sim_t *s)
         if (b > 0) ck_assert_uint_eq(B->lo, s->blk[b - 1].hi);
         ck_assert_uint_eq(B->in_lo, k);
         for (uint32_t q = 0; q < s->row[s->n]; q++) /* not the tail (sf_sim_compact.c) */
-            if (s->si[q] < B->lo && s->sp[q].j >= B->lo && s->sp[q].j < B->hi) {
+            if (SF_SI(s, q) < B->lo && s->sp[q].j >= B->lo && s->sp[q].j < B->hi) {
                 ck_assert_uint_lt(k, B->in_hi);
                 ck_assert_uint_eq(s->in_sp[k++], q);
             }
@@ -79,7 +91,7 @@ static void assert_partition_consistent(const sf_sim_t *s)
         for (uint32_t p = B->rem_lo; p < B->rem_hi; p++)
             ck_assert(s->rem[p] < B->lo || s->rem[p] >= B->hi);
         for (uint32_t q = 0; q < s->row[s->n]; q++) {
-            const uint32_t i = s->si[q], j = s->sp[q].j;
+            const uint32_t i = SF_SI(s, q), j = s->sp[q].j;
             if (i >= B->lo && i < B->hi && j >= B->hi) ck_assert(listed(s, B->rem_lo, B->rem_hi, j));
             if (j >= B->lo && j < B->hi && i < B->lo) ck_assert(listed(s, B->rem_lo, B->rem_hi, i));
         }
@@ -115,11 +127,11 @@ static void assert_ghosts_consistent(const sf_sim_t *s)
         used = B->g_hi;
         for (uint32_t q = s->row[B->lo]; q < s->row[B->hi]; q++) {
             const uint32_t j = s->sp[q].j, j4 = s->sg[q >> 2].e4[2 * (q & 3) + 1];
-            ck_assert_uint_eq(s->sg[q >> 2].e4[2 * (q & 3)], 4 * s->si[q]);
+            ck_assert_uint_eq(SF_SI(s, q), row_of(s, q)); /* i's entry is never a ghost slot */
             if (j < B->hi) ck_assert_uint_eq(j4, 4 * j);
             else assert_ghost_of(s, B, j4, j);
         }
-        for (uint32_t p = B->in_lo; p < B->in_hi; p++) assert_ghost_of(s, B, s->in_g[p], s->si[s->in_sp[p]]);
+        for (uint32_t p = B->in_lo; p < B->in_hi; p++) assert_ghost_of(s, B, s->in_g[p], SF_SI(s, s->in_sp[p]));
         for (uint32_t p = B->ex_lo; p < B->ex_hi; p++) {
             const uint32_t i = (uint32_t)(s->ex[p] >> 32);
             ck_assert(i >= B->lo && i < B->hi);
@@ -470,7 +482,7 @@ static void temp_file(char *path, size_t size)
 static void assert_joins(const sf_sim_t *s, uint32_t q, uint32_t a, uint32_t b)
 {
     ck_assert_uint_lt(q, s->ne);
-    ck_assert_uint_eq(s->si[q], a < b ? a : b);
+    ck_assert_uint_eq(SF_SI(s, q), a < b ? a : b);
     ck_assert_uint_eq(s->sp[q].j, a < b ? b : a);
 }
 
@@ -493,7 +505,7 @@ static void compact_and_check(sf_sim_t *s)
     for (uint32_t i = 0; i < s->n; i++) {
         ck_assert_uint_le(s->row[i], s->row[i + 1]);
         for (uint32_t q = s->row[i]; q < s->row[i + 1]; q++) {
-            ck_assert_uint_eq(s->si[q], i);
+            ck_assert_uint_eq(SF_SI(s, q), i);
             ck_assert_uint_gt(s->sp[q].j, q > s->row[i] ? s->sp[q - 1].j : i);
         }
     }
@@ -504,7 +516,7 @@ static void compact_and_check(sf_sim_t *s)
         if (s->sp_on) ck_assert_int_eq(s->sp_on[q], !broken);
         if (!broken) continue;
         ck_assert(SF_SK(s, q) == 0 && SF_SLC(s, q) == INFINITY);
-        ck_assert_uint_eq(s->sg[q >> 2].e4[2 * (q & 3)], 4 * s->si[q]);
+        ck_assert_uint_lt(SF_SI(s, q), s->sp[q].j); /* in-place ends, i < j */
         ck_assert_uint_eq(s->sg[q >> 2].e4[2 * (q & 3) + 1], 4 * s->sp[q].j);
         if (s->c) ck_assert(s->c[q] == 0);
     }
