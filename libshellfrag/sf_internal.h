@@ -48,6 +48,18 @@ int sf__options_load(void *out, const void *user, size_t v1_size, size_t cur_siz
 /* Finite-number check used by every validator. */
 static inline int sf__finite(double x) { return isfinite(x) != 0; }
 
+/* The first index k of the ascending a[0 .. n) with a[k] >= key (n if none). */
+static inline uint32_t sf__lower_bound_u32(const uint32_t *a, uint32_t n, uint32_t key)
+{
+    uint32_t lo = 0, hi = n;
+    while (lo < hi) {
+        const uint32_t mid = lo + (hi - lo) / 2;
+        if (a[mid] < key) lo = mid + 1;
+        else hi = mid;
+    }
+    return lo;
+}
+
 /*
  * Counter-based random numbers (splitmix64 finaliser). Stateless: the same key always
  * gives the same value, whatever the thread, so work can be split freely.

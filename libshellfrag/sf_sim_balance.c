@@ -86,28 +86,6 @@ uint32_t *sf__sim_cross_springs(const sf_sim_t *s, const uint32_t *bnd, uint32_t
     return c;
 }
 
-/* The first triangle whose lowest vertex is node i or above (the triangles are in the
- * order of their lowest vertex: sf_sim_build.c). */
-static uint32_t first_triangle_from(const sf_sim_t *s, uint32_t i)
-{
-    uint32_t lo = 0, hi = s->nt;
-    while (lo < hi) {
-        const uint32_t mid = lo + (hi - lo) / 2;
-        if (sf__min3(s->tri + 3 * (size_t)mid) < i) lo = mid + 1;
-        else hi = mid;
-    }
-    return lo;
-}
-
-/* The blocks' t_lo, t_hi: the triangles of the block of their lowest vertex, a range. */
-static void triangles_by_block(sf_sim_t *s, const uint32_t *bnd)
-{
-    for (int b = 0; b < s->nblocks; b++) {
-        s->blk[b].t_lo = first_triangle_from(s, bnd[b]);
-        s->blk[b].t_hi = b + 1 < s->nblocks ? first_triangle_from(s, bnd[b + 1]) : s->nt;
-    }
-}
-
 int sf__sim_partition(sf_sim_t *s, const uint32_t *bnd)
 {
     const int nb = s->nblocks;
@@ -115,8 +93,9 @@ int sf__sim_partition(sf_sim_t *s, const uint32_t *bnd)
     uint32_t *cnt = calloc((size_t)nb, sizeof *cnt), *cross = sf__sim_cross_springs(s, bnd, &m);
     uint64_t *keys = NULL, *ex = NULL;
     uint32_t nk = 0;
+    sf__pbound pb = {0};
     /* at most one remote node per cross spring and end; with ghosts, the slots must fit */
-    if (!cnt || !cross ||
+    if (!cnt || !cross || (s->tri_wc && sf__sim_pbound_build(s, bnd, &pb)) ||
         (s->ghosts && (sf__sim_ghost_keys(s, bnd, cross, m, &keys, &nk) || nk > s->gcap ||
                        !(ex = sf__sim_ghost_exports(s, keys, nk)) ||
                        reserve(&s->in_g, &s->cap_in_g, m))) ||
@@ -126,6 +105,7 @@ int sf__sim_partition(sf_sim_t *s, const uint32_t *bnd)
         free(keys);
         free(cross);
         free(cnt);
+        sf__sim_pbound_free(&pb);
         return SF_ENOMEM; /* the old partition stays valid */
     }
     for (uint32_t c = 0; c < m; c++) cnt[sf__block_of(bnd, nb, s->sp[cross[c]].j)]++;
@@ -156,7 +136,7 @@ int sf__sim_partition(sf_sim_t *s, const uint32_t *bnd)
     free(s->cross);
     s->cross = cross;
     s->n_cross = m;
-    if (s->tri_fv) triangles_by_block(s, bnd);
+    if (s->tri_wc) sf__sim_pbound_apply(s, &pb);
     free(ex);
     free(keys);
     free(cnt);

@@ -21,9 +21,10 @@ void sf_sim_free(sf_sim_t *s)
     }
     void *p[] = {s->node_arena, s->xpub, s->defer, s->fd, s->m, s->x0, s->dloss, s->xprev, s->row, s->sp, s->sg,
                  s->k0, s->eps_th, s->c, s->int_of, s->cand, s->broken, s->hinge_of, s->sp_tri,
-                 s->tri, s->tri_sp, s->tri_on, s->tri_fv, s->tri_w, s->tri_wc, s->ntri_row, s->ntri, s->sp_on, s->hv, s->hs, s->hk, s->hth0, s->h_on, s->hcand, s->blk,
+                 s->tri, s->tri_sp, s->tri_on, s->tri_wc, s->whead, s->sp_on, s->hv, s->hs, s->hk, s->hth0, s->h_on, s->hcand, s->blk,
                  s->in_sp, s->cross, s->rem, s->ex, s->in_g, s->vgh, s->claim, s->flag, s->log, s->fresh_sp, s->fresh_h, s->out_dir, s->pvd_times, s->pvd_steps};
     for (size_t i = 0; i < sizeof p / sizeof p[0]; i++) free(p[i]);
+    sf__sim_pbound_free(&s->pb);
     free(s);
 }
 
@@ -391,17 +392,9 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
         if (!s->xprev) goto nomem;
         memset(s->xprev, 0, sizeof *s->xprev * 4 * (size_t)n);
         ALLOC(s->sp_on, ne);
-        if (s->nthreads > 1) { /* the threads' pressure passes (sf_sim_step.c team_forces) */
-            ALLOC(s->tri_fv, 3 * (size_t)nt); ALLOC(s->tri_w, nt);
+        if (s->nthreads > 1) { /* the threads' pressure passes (sf_sim_pbound.c) */
             ALLOC(s->tri_wc, SF__WORK_CHUNKS(nt));
-            ALLOC(s->ntri_row, (size_t)n + 1); ALLOC(s->ntri, 3 * (size_t)nt);
-            /* node -> triangles by counting sort: ascending triangle ids per node */
-            for (size_t k = 0; k < 3 * (size_t)nt; k++) s->ntri_row[s->tri[k] + 1]++;
-            for (uint32_t i = 0; i < n; i++) s->ntri_row[i + 1] += s->ntri_row[i];
-            for (uint32_t t = 0; t < nt; t++)
-                for (int e = 0; e < 3; e++) s->ntri[s->ntri_row[s->tri[3 * t + e]]++] = t;
-            for (uint32_t i = n; i > 0; i--) s->ntri_row[i] = s->ntri_row[i - 1];
-            s->ntri_row[0] = 0;
+            ALLOC(s->whead, (size_t)s->nthreads * SF__WORK_CHUNK);
         }
     }
     if (opt->bending) {

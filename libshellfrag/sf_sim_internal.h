@@ -91,13 +91,28 @@ typedef struct sf__block {
     uint32_t rem_lo, rem_hi; /* its other-block nodes in s->rem (without ghosts) */
     uint32_t g_lo, g_hi;     /* its ghost slots (s->ghosts, sf_sim_ghost.c): n + g_lo .. */
     uint32_t ex_lo, ex_hi;   /* the exports of its nodes to other blocks' ghosts, s->ex */
-    uint32_t t_lo, t_hi;     /* with pressure and threads: its triangles t_lo .. t_hi */
+    uint32_t t_lo, t_hi;     /* with pressure and threads: its triangles t_lo .. t_hi, */
+    uint32_t bt_lo, bt_hi;   /* of which pb.tri[bt_lo .. bt_hi) touch boundary nodes */
     uint32_t c_lo, c_hi;     /* its outgoing cross springs in s->cross */
     uint32_t n_cand;
     uint32_t diverged; /* the last drift left a node non-finite or beyond x_limit */
     uint32_t pre_bad;  /* the same for the drifts done inside the force loop */
     double busy;       /* seconds in the force phase since the last re-partition */
 } sf__block;
+
+/* The threaded pressure's boundary nodes (those with a triangle whose lowest vertex is
+ * in an earlier block) and boundary triangles (those with a boundary vertex), built for
+ * each partition (sf_sim_pbound.c). The slot p of a boundary triangle is its index in
+ * tri (ascending triangle ids). */
+typedef struct sf__pbound {
+    uint32_t nbt, nbn;
+    uint32_t *tri;  /* [nbt] the boundary triangles, ascending */
+    uint8_t *mask;  /* [nbt] bit e: vertex e of the triangle is a boundary node */
+    double *fv;     /* [nbt][3] its force P0 n / 3 (valid where tri_on) */
+    uint32_t *node; /* [nbn] the boundary nodes, ascending */
+    uint32_t *row;  /* [nbn + 1] node k's triangles: slots slot[row[k] .. row[k + 1]) */
+    uint32_t *slot; /* ascending for each node */
+} sf__pbound;
 
 /* A flag of the step team (sf_sim_step.c, team_steps): a step counter on a cache line of
  * its own, as each is written by one thread and read by the others. */
@@ -177,18 +192,14 @@ struct sf_sim {
     uint32_t *tri;     /* [nt][3] in the order of their lowest vertex (sf_sim_build.c) */
     uint32_t *tri_sp;  /* [nt][3] internal spring ids */
     uint8_t *tri_on;   /* [nt] pressure acts on it at the last force evaluation */
-    /* pressure with threads (p0 > 0 and nthreads > 1, else NULL): each triangle's force
-     * on each of its vertices and its term of the pressure work, computed in parallel
-     * over triangles (each thread those of its block: the lowest vertex is one of its
-     * nodes, whose positions its core wrote; split by triangle index, half the vertices
-     * were the other core's and two threads were slower than one), then gathered per
-     * node over its triangles in triangle order (so every f_n gets the serial loop's
-     * sums) */
-    double *tri_fv;      /* [nt][3] P0 n / 3 (valid where tri_on) */
-    double *tri_w;       /* [nt] work term, 0 where the triangle was and is unloaded */
-    double *tri_wc;      /* [SF__WORK_CHUNKS(nt)] the sums of tri_w by chunk */
-    uint32_t *ntri_row;  /* [n+1] node -> its triangles ntri[ntri_row[i] .. ntri_row[i+1]) */
-    uint32_t *ntri;      /* [3 nt] ascending triangle ids */
+    /* pressure with threads (p0 > 0 and nthreads > 1, else NULL / empty): each block's
+     * triangles (t_lo .. t_hi) computed with its springs, their forces added straight
+     * to f of its interior nodes and stored for the boundary nodes, gathered after the
+     * barrier (sf_sim_pbound.c); the work summed by chunks (SF__WORK_CHUNK) */
+    sf__pbound pb;
+    double *tri_wc;      /* [SF__WORK_CHUNKS(nt)] the sums of the work terms by chunk */
+    double *whead;       /* [nblocks][SF__WORK_CHUNK] each block's terms before its first
+                            chunk start (that chunk's sum goes on from the block before) */
     uint8_t *sp_on;    /* [ne] internal order: k > 0 (unbroken), NULL without pressure: the
                           pressure test of a triangle reads 1 byte per spring, not a record */
     /* hinges: edge (a, b), wings c (triangle a b c) and d (triangle b a d) */
@@ -334,8 +345,7 @@ int sf__sim_have_avx2(void);
 /* The pressure geometry of the triangles t[0..3] with AVX2 (sf_sim_pressure_avx2.c; only
  * when s->simd): the force P0 n / 3 of triangle t[e] at x on each of its vertices,
  * added to f for the lanes whose bit is set in `on` (in lane order), or with f NULL
- * stored for every lane as rows fv[3 e .. 3 e + 2] (triangles t[0] .. t[0] + 3 of
- * tri_fv); w[e] = (P0 (sw / 18) / 2) ends[e], its swept-volume work from xprev to x
+ * stored for every lane as rows fv[3 e .. 3 e + 2] (12 doubles); w[e] = (P0 (sw / 18) / 2) ends[e], its swept-volume work from xprev to x
  * weighted by the ends it was loaded at (0.0 where ends[e] = 0): the operations of the
  * scalar tri_pressure and its force update (sf_sim_step.c) in each lane, bitwise. */
 void sf__sim_pressure4_avx2(const sf_sim_t *s, const uint32_t t[4], unsigned on,
@@ -387,6 +397,13 @@ int sf__sim_ghost_fetch(const sf_sim_t *s, const sf__block *B);
 void sf__team_wait(sf_sim_t *s, const sf__team_flag *f, unsigned v);
 void sf__team_post(sf_sim_t *s, sf__team_flag *f, unsigned v);
 void sf__team_sync(sf_sim_t *s);
+/* The threaded pressure's tables (sf_sim_pbound.c) for the partition bnd (SF_ENOMEM:
+ * *pb empty); with a new partition installed, the blocks' triangle ranges and the
+ * tables (the old ones freed); the tables' memory. */
+int sf__sim_pbound_build(const sf_sim_t *s, const uint32_t *bnd, sf__pbound *pb);
+void sf__sim_pbound_apply(sf_sim_t *s, sf__pbound *pb);
+void sf__sim_pbound_free(sf__pbound *pb);
+size_t sf__sim_pbound_bytes(const sf__pbound *pb);
 /* Called before each step: every s->balance_window steps, move the boundaries toward
  * the speeds measured in the blocks' busy times. */
 void sf__sim_balance(sf_sim_t *s);

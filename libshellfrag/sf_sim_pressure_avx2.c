@@ -96,9 +96,9 @@ AVX2 void scatter4(double *f, const uint32_t *tri, const uint32_t t[4], unsigned
     }
 }
 
-/* The four lanes' rows [fx fy fz] to fv[0 .. 11] (four consecutive triangles of
- * tri_fv): full-width stores that overlap, each writing over the 0 of the one before,
- * and the last one's z alone (fv[12] is the next triangle's, maybe another thread's). */
+/* The four lanes' rows [fx fy fz] to fv[0 .. 11]: full-width stores that overlap, each
+ * writing over the 0 of the one before, and the last one's z alone (fv[12] is not the
+ * caller's). */
 AVX2 void store_rows(double *fv, __m256d X, __m256d Y, __m256d Z)
 {
     const __m256d zero = _mm256_setzero_pd();

@@ -294,7 +294,7 @@ ALWAYS_INLINE int tri_pressure(sf_sim_t *s, uint32_t t, int advanced, double fv[
 
 /* tri_pressure of the triangles t[0..3], the geometry four at a time (AVX2: only when
  * s->simd): w[e] of t[e], and the forces of the loaded ones added to f (pressure_scatter)
- * or, with f NULL, all four as rows of fv (t = t[0] .. t[0] + 3 of tri_fv: pressure_tris). */
+ * or, with f NULL, all four as rows of fv[0 .. 11] (pressure_tris, for split_tri_force). */
 static void tri_pressure4(sf_sim_t *s, const uint32_t t[4], int advanced, double *f,
                           double *fv, double w[4])
 {
@@ -351,62 +351,106 @@ static void pressure_scatter(sf_sim_t *s, int advanced)
     s->w_press += work;
 }
 
-/* The same shared by threads, in three passes: pressure_tris over each block's
- * triangles (into tri_fv, tri_w; in the force phase, after the block's springs:
- * step_part); pressure_gather over nodes (each adds its triangles'
- * forces in triangle order: the sums of pressure_scatter) and pressure_chunks over
- * ranges of the work's chunks; pressure_work (serial: the chunks' sums in order, the
- * sum of add_work). */
+/* The same shared by threads (sf_sim_pbound.c): pressure_tris computes each block's
+ * triangles with its springs (step_part; with hinges after them, team_forces), adding
+ * their forces to f of its interior nodes and storing those of the boundary triangles;
+ * then thread 0 adds these to the boundary nodes in triangle order and sums the work
+ * (pressure_boundary). Every f_n gets the sums of pressure_scatter. */
+
+/* Where block B's work terms go before its first chunk start: whead (the sum of that
+ * chunk goes on from the block before it). */
+static uint32_t work_head_end(const sf__block *B)
+{
+    const uint32_t first = (B->t_lo + SF__WORK_CHUNK - 1) / SF__WORK_CHUNK * SF__WORK_CHUNK;
+    return first < B->t_hi ? first : B->t_hi;
+}
+
+/* Block B's work term w of triangle t into the chunk sums as add_work groups them: the
+ * terms before its first chunk start into *head, the others summed by chunk into tri_wc
+ * (a chunk that goes on into the next block left with the sum so far). */
+static inline void add_block_work(sf_sim_t *s, const sf__block *B, uint32_t head_end,
+                                  double *head, double *chunk, uint32_t t, double w)
+{
+    if (t < head_end) {
+        head[t - B->t_lo] = w;
+        return;
+    }
+    *chunk += w;
+    if ((t + 1) % SF__WORK_CHUNK == 0 || t + 1 == B->t_hi) {
+        s->tri_wc[t / SF__WORK_CHUNK] = *chunk;
+        *chunk = 0;
+    }
+}
+
+/* Triangle t's force fv, if it is loaded, on its vertices but the boundary nodes; and
+ * into its slot if it is a boundary triangle (the block's next one, *p, below p_hi). */
+static void split_tri_force(sf_sim_t *s, uint32_t t, const double fv[3], uint32_t *p,
+                            uint32_t p_hi)
+{
+    sf__pbound *pb = &s->pb;
+    unsigned mask = 0;
+    if (*p < p_hi && pb->tri[*p] == t) {
+        mask = pb->mask[*p];
+        memcpy(pb->fv + 3 * (size_t)*p, fv, sizeof(double) * 3);
+        (*p)++;
+    }
+    if (!s->tri_on[t]) return;
+    const uint32_t *v = s->tri + 3 * (size_t)t;
+    for (int e = 0; e < 3; e++)
+        if (!(mask >> e & 1))
+            for (int d = 0; d < 3; d++) s->f[4 * (size_t)v[e] + d] += fv[d];
+}
+
 static void pressure_tris(sf_sim_t *s, const sf__block *B)
 {
-    uint32_t t = B->t_lo;
+    const uint32_t head_end = work_head_end(B);
+    double *head = s->whead + (size_t)(B - s->blk) * SF__WORK_CHUNK, chunk = 0, w;
+    double fv[12], w4[4];
+    uint32_t t = B->t_lo, p = B->bt_lo;
     if (s->simd)
         for (; t + 4 <= B->t_hi; t += 4) {
             const uint32_t ids[4] = {t, t + 1, t + 2, t + 3};
-            /* every lane's fv is stored (the gather reads only the loaded ones) */
-            tri_pressure4(s, ids, 1, NULL, s->tri_fv + 3 * (size_t)t, s->tri_w + t);
+            if (p < B->bt_hi && s->pb.tri[p] < t + 4) { /* a boundary triangle among them */
+                tri_pressure4(s, ids, 1, NULL, fv, w4);
+                for (uint32_t e = 0; e < 4; e++) split_tri_force(s, t + e, fv + 3 * e, &p, B->bt_hi);
+            } else {
+                tri_pressure4(s, ids, 1, s->f, NULL, w4);
+            }
+            for (uint32_t e = 0; e < 4; e++) add_block_work(s, B, head_end, head, &chunk, t + e, w4[e]);
         }
-    for (; t < B->t_hi; t++) tri_pressure(s, t, 1, s->tri_fv + 3 * (size_t)t, s->tri_w + t);
+    for (; t < B->t_hi; t++) {
+        tri_pressure(s, t, 1, fv, &w);
+        split_tri_force(s, t, fv, &p, B->bt_hi);
+        add_block_work(s, B, head_end, head, &chunk, t, w);
+    }
 }
 
-static void pressure_gather(sf_sim_t *s, uint32_t lo, uint32_t hi)
+/* After every block's pressure_tris (thread 0): the boundary nodes' triangle forces in
+ * triangle order (their sums in registers: through f_i in memory each add waited for
+ * the store of the one before), the chunks' terms left in the blocks' heads, the work. */
+static void pressure_boundary(sf_sim_t *s)
 {
-    const uint32_t *restrict row = s->ntri_row, *restrict tr = s->ntri;
-    const double *restrict fv = s->tri_fv;
-    const uint8_t *restrict on = s->tri_on;
-    for (uint32_t i = lo; i < hi; i++) {
-        /* the sums in registers: through f_i in memory each add waited for the store
-         * of the one before (a fifth of a two-thread pressure step) */
-        double *fi = s->f + 4 * (size_t)i, fx = fi[0], fy = fi[1], fz = fi[2];
-        for (uint32_t k = row[i]; k < row[i + 1]; k++) {
-            const uint32_t t = tr[k];
-            if (!on[t]) continue;
-            fx += fv[3 * t];
-            fy += fv[3 * t + 1];
-            fz += fv[3 * t + 2];
+    const sf__pbound *pb = &s->pb;
+    for (uint32_t k = 0; k < pb->nbn; k++) {
+        double *fi = s->f + 4 * (size_t)pb->node[k], fx = fi[0], fy = fi[1], fz = fi[2];
+        for (uint32_t r = pb->row[k]; r < pb->row[k + 1]; r++) {
+            const uint32_t p = pb->slot[r];
+            if (!s->tri_on[pb->tri[p]]) continue;
+            fx += pb->fv[3 * (size_t)p];
+            fy += pb->fv[3 * (size_t)p + 1];
+            fz += pb->fv[3 * (size_t)p + 2];
         }
         fi[0] = fx;
         fi[1] = fy;
         fi[2] = fz;
     }
-}
-
-/* The work terms' sums of the chunks [c_lo, c_hi) into tri_wc (each thread a range). */
-static void pressure_chunks(sf_sim_t *s, uint32_t c_lo, uint32_t c_hi)
-{
-    for (uint32_t c = c_lo; c < c_hi; c++) {
-        const uint32_t lo = c * SF__WORK_CHUNK;
-        const uint32_t hi = s->nt - lo > SF__WORK_CHUNK ? lo + SF__WORK_CHUNK : s->nt;
-        double sum = 0;
-        for (uint32_t t = lo; t < hi; t++) sum += s->tri_w[t];
-        s->tri_wc[c] = sum;
+    for (int b = 1; b < s->nblocks; b++) { /* in block order: the terms in triangle order */
+        const sf__block *B = s->blk + b;
+        const double *head = s->whead + (size_t)b * SF__WORK_CHUNK;
+        for (uint32_t t = B->t_lo; t < work_head_end(B); t++)
+            s->tri_wc[t / SF__WORK_CHUNK] += head[t - B->t_lo];
     }
-}
-
-/* The step's work: the chunks' sums in order (add_work's sum). */
-static void pressure_work(sf_sim_t *s)
-{
-    double work = 0;
+    double work = 0; /* add_work's sum */
     for (uint32_t c = 0; c < SF__WORK_CHUNKS(s->nt); c++) work += s->tri_wc[c];
     s->w_press += work;
 }
@@ -582,13 +626,14 @@ static void team_sync(sf_sim_t *s);
  * the triangles of each block come with its springs, step_part). */
 static int pressure_threaded(const sf_sim_t *s)
 {
-    return s->opt.p0 > 0 && omp_get_num_threads() > 1 && s->tri_fv;
+    return s->opt.p0 > 0 && omp_get_num_threads() > 1 && s->tri_wc;
 }
 
 /* serial_forces inside a parallel region (every thread t of the team calls it): with
  * more than one thread and pressure, hinges on one thread (their forces come first in
- * every f_n, as in serial_forces), the gather of the triangles' forces (computed with
- * each block's springs) and the work's chunks shared out, the rest on one thread. */
+ * every f_n, as in serial_forces) and then the blocks' triangles (without hinges they
+ * came with each block's springs), the boundary nodes' pressure, the work and the
+ * breaks on one thread. */
 static void team_forces(sf_sim_t *s, int t)
 {
     const int T = omp_get_num_threads(); /* the team's size, also in the step team */
@@ -601,13 +646,11 @@ static void team_forces(sf_sim_t *s, int t)
     if (s->nh) {
         if (t == 0) hinge_forces(s);
         team_sync(s);
+        for (int b = t; b < s->nblocks; b += T) pressure_tris(s, s->blk + b);
+        team_sync(s);
     }
-    for (int b = t; b < s->nblocks; b += T) pressure_gather(s, s->blk[b].lo, s->blk[b].hi);
-    const uint32_t nc = SF__WORK_CHUNKS(s->nt);
-    pressure_chunks(s, (uint32_t)((uint64_t)nc * t / T), (uint32_t)((uint64_t)nc * (t + 1) / T));
-    team_sync(s);
     if (t == 0) {
-        pressure_work(s);
+        pressure_boundary(s);
         apply_breaks(s);
     }
     team_sync(s);
@@ -822,7 +865,7 @@ static void step_part(sf_sim_t *s, int t, const sf__step_plan *p)
     /* the triangles' pressure (team_forces gathers it) with the block's springs: one
      * barrier a step less than a phase of its own, and the balance weighs it in the
      * block's busy time (in one process taking turns, N = 23,000, two threads: alike) */
-    const int tris = !p->fused && pressure_threaded(s);
+    const int tris = !p->fused && !s->nh && pressure_threaded(s);
     while ((b = take_block(s, PHASE_FORCES, t, &k)) >= 0) {
         const double t0 = T > 1 ? omp_get_wtime() : 0;
         block_forces(s, b, p->hkick, p->pre);

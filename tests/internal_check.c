@@ -199,6 +199,61 @@ START_TEST(any_partition_same_bits)
 }
 END_TEST
 
+/* The block holding node i (a linear search: the tests' few blocks). */
+static int block_index(const sf_sim_t *s, uint32_t i)
+{
+    int b = 0;
+    while (i >= s->blk[b].hi) b++;
+    return b;
+}
+
+/* The threaded pressure's tables (sf_sim_pbound.c) against their definition: a boundary
+ * node has a triangle whose lowest vertex is in an earlier block; a boundary triangle
+ * has a boundary vertex (mask: which) and a slot, ascending, in its block's slot range;
+ * each boundary node lists the slots of all its triangles in ascending order. */
+static void assert_pbound_consistent(const sf_sim_t *s)
+{
+    const sf__pbound *pb = &s->pb;
+    uint8_t *flag = calloc(s->n, 1);
+    uint32_t *count = calloc(s->n, sizeof *count);
+    ck_assert(flag && count);
+    for (uint32_t t = 0; t < s->nt; t++) {
+        const uint32_t *v = s->tri + 3 * (size_t)t;
+        for (int e = 0; e < 3; e++) {
+            flag[v[e]] |= block_index(s, sf__min3(v)) != block_index(s, v[e]);
+            count[v[e]]++;
+        }
+    }
+    uint32_t k = 0, p = 0;
+    for (uint32_t i = 0; i < s->n; i++) {
+        if (!flag[i]) continue;
+        ck_assert_uint_lt(k, pb->nbn);
+        ck_assert_uint_eq(pb->node[k], i);
+        ck_assert_uint_eq(pb->row[k + 1] - pb->row[k], count[i]);
+        for (uint32_t r = pb->row[k]; r < pb->row[k + 1]; r++) {
+            if (r > pb->row[k]) ck_assert_uint_gt(pb->slot[r], pb->slot[r - 1]);
+            const uint32_t *v = s->tri + 3 * (size_t)pb->tri[pb->slot[r]];
+            ck_assert(v[0] == i || v[1] == i || v[2] == i);
+        }
+        k++;
+    }
+    ck_assert_uint_eq(k, pb->nbn);
+    for (uint32_t t = 0; t < s->nt; t++) {
+        const uint32_t *v = s->tri + 3 * (size_t)t;
+        const unsigned mask = flag[v[0]] | flag[v[1]] << 1 | flag[v[2]] << 2;
+        if (!mask) continue;
+        ck_assert_uint_lt(p, pb->nbt);
+        ck_assert_uint_eq(pb->tri[p], t);
+        ck_assert_uint_eq(pb->mask[p], mask);
+        const sf__block *B = s->blk + block_index(s, sf__min3(v));
+        ck_assert(p >= B->bt_lo && p < B->bt_hi);
+        p++;
+    }
+    ck_assert_uint_eq(p, pb->nbt);
+    free(flag);
+    free(count);
+}
+
 /* The triangles are in the order of their lowest vertex, so with pressure and threads
  * each block computes a range of them, those of its lowest vertices: every triangle
  * once, in its block; random re-partitions change no bit against one thread (undamped
@@ -222,7 +277,7 @@ START_TEST(pressure_triangles_by_block)
         o.threads = k ? T : 1;
         ck_assert_int_eq(sf_sim_create(k ? &b : &a, m, &o), SF_OK);
     }
-    ck_assert_ptr_nonnull(b->tri_fv);
+    ck_assert_ptr_nonnull(b->tri_wc);
     for (uint32_t t = 1; t < b->nt; t++) /* in the order of the lowest vertex */
         ck_assert_uint_le(sf__min3(b->tri + 3 * (size_t)(t - 1)), sf__min3(b->tri + 3 * (size_t)t));
     uint64_t rng = 777;
@@ -241,6 +296,7 @@ START_TEST(pressure_triangles_by_block)
             seen = B->t_hi;
         }
         ck_assert_uint_eq(seen, b->nt);
+        assert_pbound_consistent(b);
     }
     ck_assert_uint_gt(sf_sim_n_broken(a), 0);
     ck_assert_uint_eq(sf_sim_n_broken(a), sf_sim_n_broken(b));
