@@ -11,8 +11,10 @@
  * broken ones to a tail after row[n]: no force loop reads it, the energy, the
  * checkpoint and the output still see it (their loops run over all ne springs).
  * The pass takes ~0.7 ms at N = 23,000 (moving the records: about the traffic of its
- * ~5 MB), 45-100 ms at 10^6, a few steps' time. With broken springs accumulating at b
- * a step, compacting every tau steps costs C / tau + b tau t / 2 a step (t: the time of
+ * ~5 MB), 45-100 ms at 10^6, a few steps' time. With threads each block's thread moves
+ * its own springs, whose records are in its core's caches (one thread moving them all
+ * took 1.3-1.5 ms at N = 23,000 with two: 7% of the benchmark's fragmenting run).
+ * With broken springs accumulating at b a step, compacting every tau steps costs C / tau + b tau t / 2 a step (t: the time of
  * a spring in the loop), least at b tau = sqrt(2 C b / t): ~2,500 springs, about a
  * 27th, for the benchmark's fragmenting run at N = 23,000 on one thread. (Two threads
  * halve t, but the pass, serial, takes twice as long there, its data in two cores'
@@ -29,33 +31,86 @@
  * (int_of, tri_sp, hs, the partition's cross and incoming lists) are mapped through
  * the old -> new positions, built in s->cand (scratch between steps). The partition
  * keeps its node boundaries: its lists drop the broken springs in place, so nothing
- * can fail once the springs move (the only allocation, for the broken springs'
- * records, comes first; without it the springs stay as they are). The ghost slots of
- * the dropped cross springs stay (exported, not read) until the next re-partition.
+ * can fail once the springs move (the only allocation, for the springs' records, comes
+ * first; without it the springs stay as they are). The ghost slots of the dropped
+ * cross springs stay (exported, not read) until the next re-partition.
+ *
+ * The pass runs by blocks in phases, which the threads of a step share (sf_sim_step.c,
+ * compact_part; sf__sim_compact runs them one after the other): count each block's
+ * broken springs; save the records of its broken springs (for the tail) and of its
+ * springs that a later block's moves will overwrite (a block's springs move down by the
+ * broken ones before them, into the old places of the blocks before it: block b's
+ * records from row[lo_{b+1}] - D_{b+1} on, D_b the broken springs before block b); move
+ * (every block its own, the overwritten ones from the saved records); then the broken
+ * ones into the tail and the ids held elsewhere mapped.
  */
 #include <stdlib.h>
 #include <string.h>
 
 #include "sf_sim_internal.h"
 
-/* What a broken spring keeps in the tail (its k is 0 and its lcrit +inf there). */
-typedef struct {
+/* Everything of one spring in the rows (its lanes of the force record and the
+ * per-spring arrays): a broken spring's, for the tail, or one that another block's
+ * moves overwrite before its own block moves it. */
+typedef struct sf__spring_rec {
     sf__spring sp;
-    uint32_t si, hinge;
-    uint32_t tri[2];
-    double l0, k0, eps;
-} broken_rec;
+    uint32_t e4[2], hinge, tri[2];
+    uint8_t on, broken;
+    double k, l0, lc, k0, eps, c;
+} sf__spring_rec;
 
 int sf__sim_compact_due(const sf_sim_t *s)
 {
     const uint32_t active = s->row[s->n];
     const uint64_t in_rows = s->n_broken - (s->ne - active);
-    return !s->n_fresh_sp && !s->n_fresh_h && in_rows >= s->compact_min &&
+    return !s->n_fresh_sp && !s->n_fresh_h && in_rows > 0 && in_rows >= s->compact_min &&
            in_rows * SF__COMPACT_SHARE >= active;
 }
 
-/* Spring q's record at position p (p <= q): the force loops' lanes, the per-spring
- * arrays, and its external id's entry. */
+static void save_spring(const sf_sim_t *s, uint32_t q, sf__spring_rec *r)
+{
+    const sf__sgroup *g = s->sg + (q >> 2);
+    const uint32_t l = q & 3;
+    r->sp = s->sp[q];
+    r->e4[0] = g->e4[2 * l];
+    r->e4[1] = g->e4[2 * l + 1];
+    r->k = g->k[l];
+    r->l0 = g->l0[l];
+    r->lc = g->lc[l];
+    r->k0 = s->k0[q];
+    r->eps = sf__sim_eps(s, q);
+    r->c = s->c ? s->c[q] : 0;
+    r->on = s->sp_on ? s->sp_on[q] : 0;
+    r->hinge = s->hinge_of ? s->hinge_of[q] : UINT32_MAX;
+    r->tri[0] = s->sp_tri ? s->sp_tri[2 * q] : UINT32_MAX;
+    r->tri[1] = s->sp_tri ? s->sp_tri[2 * q + 1] : UINT32_MAX;
+    r->broken = s->broken[r->sp.ext];
+}
+
+/* The record at position p, and its external id's entry. */
+static void put_spring(sf_sim_t *s, uint32_t p, const sf__spring_rec *r)
+{
+    sf__sgroup *g = s->sg + (p >> 2);
+    const uint32_t l = p & 3;
+    g->e4[2 * l] = r->e4[0];
+    g->e4[2 * l + 1] = r->e4[1];
+    g->k[l] = r->k;
+    g->l0[l] = r->l0;
+    g->lc[l] = r->lc;
+    s->sp[p] = r->sp;
+    s->k0[p] = r->k0;
+    if (s->eps_th) s->eps_th[p] = r->eps;
+    if (s->c) s->c[p] = r->c;
+    if (s->sp_on) s->sp_on[p] = r->on;
+    if (s->hinge_of) s->hinge_of[p] = r->hinge;
+    if (s->sp_tri) {
+        s->sp_tri[2 * p] = r->tri[0];
+        s->sp_tri[2 * p + 1] = r->tri[1];
+    }
+    s->int_of[r->sp.ext] = p;
+}
+
+/* Spring q's record at position p (p < q), as put_spring(save_spring(q)). */
 static void move_spring(sf_sim_t *s, uint32_t q, uint32_t p)
 {
     sf__sgroup *gq = s->sg + (q >> 2), *gp = s->sg + (p >> 2);
@@ -78,41 +133,6 @@ static void move_spring(sf_sim_t *s, uint32_t q, uint32_t p)
     s->int_of[s->sp[p].ext] = p;
 }
 
-static void save_broken(const sf_sim_t *s, uint32_t q, broken_rec *r)
-{
-    r->sp = s->sp[q];
-    r->si = SF_SI(s, q);
-    r->hinge = s->hinge_of ? s->hinge_of[q] : UINT32_MAX;
-    r->tri[0] = s->sp_tri ? s->sp_tri[2 * q] : UINT32_MAX;
-    r->tri[1] = s->sp_tri ? s->sp_tri[2 * q + 1] : UINT32_MAX;
-    r->l0 = SF_SL0(s, q);
-    r->k0 = s->k0[q];
-    r->eps = sf__sim_eps(s, q);
-}
-
-/* The tail record at position p: read in place (not a cross spring of any list). */
-static void put_broken(sf_sim_t *s, uint32_t p, const broken_rec *r)
-{
-    sf__sgroup *g = s->sg + (p >> 2);
-    const uint32_t l = p & 3;
-    g->e4[2 * l] = 4 * r->si;
-    g->e4[2 * l + 1] = 4 * r->sp.j;
-    g->k[l] = 0;
-    g->l0[l] = r->l0;
-    g->lc[l] = INFINITY;
-    s->sp[p] = r->sp;
-    s->k0[p] = r->k0;
-    if (s->eps_th) s->eps_th[p] = r->eps;
-    if (s->c) s->c[p] = 0;
-    if (s->sp_on) s->sp_on[p] = 0;
-    if (s->hinge_of) s->hinge_of[p] = r->hinge;
-    if (s->sp_tri) {
-        s->sp_tri[2 * p] = r->tri[0];
-        s->sp_tri[2 * p + 1] = r->tri[1];
-    }
-    s->int_of[r->sp.ext] = p;
-}
-
 /* One block's range [*lo, *hi) of a partition list, mapped old -> new id (map) and
  * without the springs now at or beyond `active` (the broken ones), moved down to w (the
  * ranges are contiguous, in block order, so this runs in place); par (may be NULL) is a
@@ -132,47 +152,182 @@ static uint32_t drop_broken(uint32_t *list, uint32_t *par, const uint32_t *map, 
     return w;
 }
 
-int sf__sim_compact(sf_sim_t *s)
+int sf__sim_compact_begin(sf_sim_t *s)
 {
-    /* every broken spring is in the tail or still in the rows (a spring breaks once) */
-    const uint32_t n = s->n, ne = s->ne, old_active = s->row[n];
-    const uint32_t nb = (uint32_t)(s->n_broken - (ne - old_active));
-    if (!nb) return SF_OK;
-    broken_rec *dead = malloc(sizeof *dead * nb);
-    if (!dead) return SF_ENOMEM; /* nothing moved */
-    const uint32_t active = old_active - nb;
+    sf__compaction *cp = &s->cp;
+    const uint32_t old_active = s->row[s->n];
+    const uint32_t nb = (uint32_t)(s->n_broken - (s->ne - old_active));
+    const size_t B = (size_t)s->nblocks;
+    memset(cp, 0, sizeof *cp);
+    cp->dead = malloc(sizeof *cp->dead * nb);
+    cp->saved = B > 1 ? malloc(sizeof *cp->saved * nb * (B - 1)) : NULL;
+    cp->start = malloc(sizeof *cp->start * (B + 1));
+    cp->cnt = malloc(sizeof *cp->cnt * B);
+    cp->save_lo = malloc(sizeof *cp->save_lo * B);
+    if (!cp->dead || (B > 1 && !cp->saved) || !cp->start || !cp->cnt || !cp->save_lo) {
+        sf__sim_compact_end(s);
+        return SF_ENOMEM; /* nothing moved */
+    }
+    cp->n_dead = nb;
+    cp->old_active = old_active;
+    cp->active = old_active - nb;
+    for (size_t b = 0; b < B; b++) cp->start[b] = s->row[s->blk[b].lo];
+    cp->start[B] = old_active;
+    return SF_OK;
+}
+
+void sf__sim_compact_end(sf_sim_t *s)
+{
+    sf__compaction *cp = &s->cp;
+    free(cp->dead);
+    free(cp->saved);
+    free(cp->start);
+    free(cp->cnt);
+    free(cp->save_lo);
+    memset(cp, 0, sizeof *cp);
+}
+
+/* The broken springs before block b (after the counting phase). */
+static uint32_t broken_before(const sf__compaction *cp, int b)
+{
+    uint32_t d = 0;
+    for (int k = 0; k < b; k++) d += cp->cnt[k];
+    return d;
+}
+
+/* Block b's broken springs (the last block's: the others', after them). */
+static void count_phase(sf_sim_t *s, int b)
+{
+    sf__compaction *cp = &s->cp;
+    if (b == s->nblocks - 1) return; /* save_phase */
+    uint32_t c = 0;
+    for (uint32_t q = cp->start[b]; q < cp->start[b + 1]; q++) c += s->broken[s->sp[q].ext];
+    cp->cnt[b] = c;
+}
+
+/* The records of block b's springs that the later blocks' moves overwrite: from the
+ * first place they move to. */
+static void save_phase(sf_sim_t *s, int b)
+{
+    sf__compaction *cp = &s->cp;
+    const uint32_t lo = cp->start[b], hi = cp->start[b + 1];
+    cp->save_lo[b] = hi;
+    if (b == s->nblocks - 1) {
+        cp->cnt[b] = cp->n_dead - broken_before(cp, b);
+        return;
+    }
+    const uint32_t first = hi - broken_before(cp, b + 1); /* block b + 1's new start */
+    cp->save_lo[b] = first > lo ? first : lo;
+    sf__spring_rec *r = cp->saved + (size_t)b * cp->n_dead;
+    for (uint32_t q = cp->save_lo[b]; q < hi; q++) save_spring(s, q, r + (q - cp->save_lo[b]));
+}
+
+/* Block b's intact springs down to their new places (rows rewritten as they go), its
+ * broken ones' records kept for the tail (in order), all their map entries. */
+static void move_phase(sf_sim_t *s, int b)
+{
+    sf__compaction *cp = &s->cp;
     uint32_t *map = s->cand; /* old -> new position; cand is scratch between steps */
-    uint32_t p = 0, k = 0, q = 0;
-    for (uint32_t i = 0; i < n; i++) {
-        const uint32_t qe = s->row[i + 1]; /* read before row[i + 1] is rewritten */
+    const sf__block *B = s->blk + b;
+    const sf__spring_rec *r = cp->saved + (size_t)b * cp->n_dead;
+    const uint32_t save_lo = cp->save_lo[b];
+    uint32_t k = broken_before(cp, b), p = cp->start[b] - k, q = cp->start[b];
+    for (uint32_t i = B->lo; i < B->hi; i++) {
+        /* the row's end, read before row[i + 1] is rewritten (the next block's start:
+         * from cp, as its thread rewrites it) */
+        const uint32_t qe = i + 1 < B->hi ? s->row[i + 1] : cp->start[b + 1];
         s->row[i] = p;
         for (; q < qe; q++) {
-            if (s->broken[s->sp[q].ext]) {
-                save_broken(s, q, dead + k);
-                map[q] = active + k++;
-                continue;
+            if (q >= save_lo) { /* its place may hold another block's spring by now */
+                const sf__spring_rec *rq = r + (q - save_lo);
+                if (rq->broken) {
+                    cp->dead[k] = *rq;
+                    map[q] = cp->active + k++;
+                    continue;
+                }
+                put_spring(s, p, rq);
+            } else {
+                if (s->broken[s->sp[q].ext]) {
+                    save_spring(s, q, cp->dead + k);
+                    map[q] = cp->active + k++;
+                    continue;
+                }
+                if (p != q) move_spring(s, q, p);
             }
-            if (p != q) move_spring(s, q, p);
             map[q] = p++;
         }
     }
-    s->row[n] = p;
-    for (uint32_t t = 0; t < nb; t++) put_broken(s, active + t, dead + t);
-    free(dead);
-    for (uint32_t t = old_active; t < ne; t++) map[t] = t; /* the old tail stays */
-    for (size_t e = 0; e < 3 * (size_t)s->nt; e++) s->tri_sp[e] = map[s->tri_sp[e]];
-    for (uint32_t h = 0; h < s->nh; h++) s->hs[h] = map[s->hs[h]];
+}
+
+/* The tail: block b's broken springs (in place: not a cross spring of any list), a
+ * share of the old tail's map entries (unchanged). */
+static void finish_phase(sf_sim_t *s, int b)
+{
+    sf__compaction *cp = &s->cp;
+    uint32_t *map = s->cand;
+    const uint32_t nb = (uint32_t)s->nblocks, k0 = broken_before(cp, b);
+    for (uint32_t k = k0; k < k0 + cp->cnt[b]; k++) {
+        sf__spring_rec *r = cp->dead + k;
+        r->e4[1] = 4 * r->sp.j; /* the lower end's is never a ghost slot */
+        r->k = 0;
+        r->lc = INFINITY;
+        r->c = 0;
+        r->on = 0;
+        put_spring(s, cp->active + k, r);
+    }
+    const uint64_t tail = s->ne - cp->old_active; /* the old tail stays, shared by block */
+    const uint32_t o_lo = cp->old_active + (uint32_t)(tail * b / nb);
+    const uint32_t o_hi = cp->old_active + (uint32_t)(tail * (b + 1) / nb);
+    for (uint32_t q = o_lo; q < o_hi; q++) map[q] = q;
+}
+
+/* The ids held elsewhere mapped, a share each block; the partition's lists and the
+ * rest by block 0's thread. */
+static void remap_phase(sf_sim_t *s, int b)
+{
+    sf__compaction *cp = &s->cp;
+    const uint32_t *map = s->cand;
+    const uint64_t nb = (uint64_t)s->nblocks, m = 3 * (uint64_t)s->nt;
+    for (uint64_t e = m * b / nb; e < m * (b + 1) / nb; e++) s->tri_sp[e] = map[s->tri_sp[e]];
+    for (uint64_t h = s->nh * b / nb; h < s->nh * (b + 1) / nb; h++) s->hs[h] = map[s->hs[h]];
+    if (b) return;
     uint32_t wc = 0, wi = 0;
-    for (int b = 0; b < s->nblocks; b++) {
-        sf__block *B = s->blk + b;
-        wc = drop_broken(s->cross, NULL, map, active, wc, &B->c_lo, &B->c_hi);
-        wi = drop_broken(s->in_sp, s->ghosts ? s->in_g : NULL, map, active, wi, &B->in_lo,
+    for (int k = 0; k < s->nblocks; k++) {
+        sf__block *B = s->blk + k;
+        wc = drop_broken(s->cross, NULL, map, cp->active, wc, &B->c_lo, &B->c_hi);
+        wi = drop_broken(s->in_sp, s->ghosts ? s->in_g : NULL, map, cp->active, wi, &B->in_lo,
                          &B->in_hi);
     }
     s->n_cross = wc;
+    s->row[s->n] = cp->active;
     /* the blocks' busy times so far were spent on the springs before: a new balance
      * window (sf_sim_balance.c weighs busy times against the springs now in a block) */
-    for (int b = 0; b < s->nblocks; b++) s->blk[b].busy = 0;
+    for (int k = 0; k < s->nblocks; k++) s->blk[k].busy = 0;
     s->balance_steps = 0;
+}
+
+void sf__sim_compact_phase(sf_sim_t *s, int phase, int b)
+{
+    switch (phase) {
+    case 0: count_phase(s, b); break;
+    case 1: save_phase(s, b); break;
+    case 2: move_phase(s, b); break;
+    case 3: finish_phase(s, b); break;
+    case 4: remap_phase(s, b); break;
+    default: break;
+    }
+}
+
+int sf__sim_compact(sf_sim_t *s)
+{
+    if (s->n_broken == s->ne - s->row[s->n]) return SF_OK; /* none in the rows */
+    const int rc = sf__sim_compact_begin(s);
+    if (rc) return rc;
+    /* the blocks of a phase in any order give the same; last to first is the order in
+     * which each block's moves overwrite the next lower block's springs before it moves
+     * them, as another thread may: the saved records are then needed (tests call this) */
+    for (int phase = 0; phase < SF__COMPACT_PHASES; phase++)
+        for (int b = s->nblocks - 1; b >= 0; b--) sf__sim_compact_phase(s, phase, b);
+    sf__sim_compact_end(s);
     return SF_OK;
 }

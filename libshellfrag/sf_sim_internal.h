@@ -114,6 +114,19 @@ typedef struct sf__pbound {
     uint32_t *slot; /* ascending for each node */
 } sf__pbound;
 
+/* A compaction's buffers and counts (sf_sim_compact.c), while it runs. */
+struct sf__spring_rec;
+typedef struct sf__compaction {
+    struct sf__spring_rec *dead;  /* [n_dead] the broken springs of the rows, in order */
+    struct sf__spring_rec *saved; /* [nblocks - 1][n_dead] of each block, its springs
+                                     that the later blocks' moves overwrite */
+    uint32_t *start;   /* [nblocks + 1] each block's first spring before (row[lo]) */
+    uint32_t *cnt;     /* [nblocks] its broken springs */
+    uint32_t *save_lo; /* [nblocks] its first saved spring */
+    uint32_t n_dead, old_active, active;
+} sf__compaction;
+#define SF__COMPACT_PHASES 5
+
 /* A flag of the step team (sf_sim_step.c, team_steps): a step counter on a cache line of
  * its own, as each is written by one thread and read by the others. */
 typedef struct sf__team_flag {
@@ -125,6 +138,7 @@ typedef struct sf__team_flag {
 typedef struct sf__step_plan {
     double hkick;
     int pre, drifted, fused;
+    int compact; /* a compaction first (its buffers ready in s->cp) */
 } sf__step_plan;
 
 struct sf_sim {
@@ -214,6 +228,7 @@ struct sf_sim {
      * out of f after the half kick that completes the step (sf__sim_unload_fresh) */
     uint32_t *fresh_sp, *fresh_h;
     size_t n_fresh_sp, cap_fresh_sp, n_fresh_h, cap_fresh_h;
+    sf__compaction cp; /* while a compaction runs */
     /* thread blocks */
     sf__block *blk;    /* [nblocks] */
     uint32_t *in_sp;   /* incoming cross springs of all blocks */
@@ -408,10 +423,16 @@ size_t sf__sim_pbound_bytes(const sf__pbound *pb);
  * the speeds measured in the blocks' busy times. */
 void sf__sim_balance(sf_sim_t *s);
 /* Compaction (sf_sim_compact.c): whether it is due (checked before each step, when no
- * deferred drift or fresh break is pending); the broken springs of the rows to the
- * tail (SF_ENOMEM: nothing moved). Results do not change. */
+ * deferred drift or fresh break is pending; some broken spring is in the rows); the
+ * broken springs of the rows to the tail (SF_ENOMEM: nothing moved). Results do not
+ * change. In phases by block, shared by threads: begin (SF_ENOMEM: nothing to do, no
+ * buffer), each phase 0 .. SF__COMPACT_PHASES - 1 for every block (a phase after all
+ * blocks' previous one), end (frees the buffers); sf__sim_compact does it all. */
 int sf__sim_compact_due(const sf_sim_t *s);
 int sf__sim_compact(sf_sim_t *s);
+int sf__sim_compact_begin(sf_sim_t *s);
+void sf__sim_compact_phase(sf_sim_t *s, int phase, int b);
+void sf__sim_compact_end(sf_sim_t *s);
 /* Derived per-spring data (sp_on) from the records, after they were set wholesale
  * (build, checkpoint load). */
 void sf__sim_springs_changed(sf_sim_t *s);

@@ -412,11 +412,13 @@ static void pressure_tris(sf_sim_t *s, const sf__block *B)
             const uint32_t ids[4] = {t, t + 1, t + 2, t + 3};
             if (p < B->bt_hi && s->pb.tri[p] < t + 4) { /* a boundary triangle among them */
                 tri_pressure4(s, ids, 1, NULL, fv, w4);
-                for (uint32_t e = 0; e < 4; e++) split_tri_force(s, t + e, fv + 3 * e, &p, B->bt_hi);
+                for (uint32_t e = 0; e < 4; e++)
+                    split_tri_force(s, t + e, fv + 3 * e, &p, B->bt_hi);
             } else {
                 tri_pressure4(s, ids, 1, s->f, NULL, w4);
             }
-            for (uint32_t e = 0; e < 4; e++) add_block_work(s, B, head_end, head, &chunk, t + e, w4[e]);
+            for (uint32_t e = 0; e < 4; e++)
+                add_block_work(s, B, head_end, head, &chunk, t + e, w4[e]);
         }
     for (; t < B->t_hi; t++) {
         tri_pressure(s, t, 1, fv, &w);
@@ -848,13 +850,27 @@ static void block_kick(sf_sim_t *s, int b)
     }
 }
 
-/* The parallel part of a step, run by every thread t of the team (one_step): the drift
+/* The compaction's phases (sf_sim_compact.c) by the threads of a step: each does its
+ * own blocks, whose springs' records its core's caches hold (one thread for all took
+ * twice as long with two threads as with one), with a barrier after each phase. */
+static void compact_part(sf_sim_t *s)
+{
+    const int T = omp_get_num_threads(), t = omp_get_thread_num();
+    for (int phase = 0; phase < SF__COMPACT_PHASES; phase++) {
+        for (int b = t; b < s->nblocks; b += T) sf__sim_compact_phase(s, phase, b);
+        team_sync(s);
+    }
+}
+
+/* The parallel part of a step, run by every thread t of the team (one_step): the
+ * compaction if due, the drift
  * unless the last step drifted ahead, the forces of the blocks (with the fused kick and
  * the drift ahead, if planned), else the team's serial forces and the kick. */
 static void step_part(sf_sim_t *s, int t, const sf__step_plan *p)
 {
     const int T = s->nthreads;
     int k = 0, b;
+    if (p->compact) compact_part(s);
     if (!p->drifted) { /* the same for every thread */
         while ((b = take_block(s, PHASE_DRIFT, t, &k)) >= 0) block_drift(s, b);
         team_sync(s);
@@ -983,8 +999,11 @@ static int one_step(sf_sim_t *s, int predrift)
     if (drifted && s->predrift_bad) return diverged_error(s); /* this step's drift */
     /* no deferred drift or fresh break is pending here; out of memory the broken
      * springs just stay in the rows */
-    if (sf__sim_compact_due(s)) (void)sf__sim_compact(s);
-    sf__sim_balance(s);
+    /* compaction: the first phases of the step's parallel part (compact_part; out of
+     * memory the broken springs just stay in the rows). After it the balance window
+     * starts anew, so no balance check then. */
+    const int compact = sf__sim_compact_due(s) && sf__sim_compact_begin(s) == SF_OK;
+    if (!compact) sf__sim_balance(s);
     /* Few synchronisation points per step: a start and an end when the kick is fused
      * and the last step drifted ahead (the breaks are then applied after the end); a
      * barrier after the drift when it did not; otherwise one more barrier and a
@@ -993,13 +1012,14 @@ static int one_step(sf_sim_t *s, int predrift)
      * of its own. Each thread does its own share of the blocks, then the others'
      * leftovers (take_block; which thread does a block changes no result). */
     reset_claims(s);
-    const sf__step_plan plan = {hkick, pre, drifted, fused};
+    const sf__step_plan plan = {hkick, pre, drifted, fused, compact};
     if (s->team) {
         team_step(s, &plan);
     } else {
 #pragma omp parallel num_threads(T) if (T > 1)
         step_part(s, omp_get_thread_num(), &plan);
     }
+    if (compact) sf__sim_compact_end(s);
     s->ghosts_staged = 0; /* the blocks fetched what the last step staged */
     /* a diverged state gets no forces, breaks or energy bookings: they would be inf/NaN */
     if (any_diverged(s)) return diverged_error(s);

@@ -547,16 +547,26 @@ static void assert_joins(const sf_sim_t *s, uint32_t q, uint32_t a, uint32_t b)
  * ones as broken records (k = 0, lcrit = +inf, in-place ends); every id held elsewhere
  * names the same spring as before: int_of, the triangles' springs, the hinges',
  * per-spring arrays that follow their spring; the balance window starts anew. */
+static void assert_springs_consistent(const sf_sim_t *s);
 static void compact_and_check(sf_sim_t *s)
 {
     const int moves = s->n_broken > s->ne - s->row[s->n];
     ck_assert_int_eq(sf__sim_compact(s), SF_OK);
-    const uint32_t active = s->row[s->n];
     if (moves) { /* and a new balance window: the busy times were for other springs */
         ck_assert_uint_eq(s->balance_steps, 0);
         for (int b = 0; b < s->nblocks; b++) ck_assert(s->blk[b].busy == 0);
     }
-    ck_assert_uint_eq(s->ne - active, s->n_broken); /* all broken ones in the tail */
+    ck_assert_uint_eq(s->ne - s->row[s->n], s->n_broken); /* all broken ones in the tail */
+    assert_springs_consistent(s);
+}
+
+/* At any time between calls: the rows hold springs in (i, j) order, the tail broken
+ * ones as broken records (k = 0, lcrit = +inf, in-place ends); every id held elsewhere
+ * names the spring it should (int_of, the triangles', the hinges'); the partition and
+ * its ghosts fit the rows. */
+static void assert_springs_consistent(const sf_sim_t *s)
+{
+    const uint32_t active = s->row[s->n];
     ck_assert_uint_eq(s->row[0], 0);
     for (uint32_t i = 0; i < s->n; i++) {
         ck_assert_uint_le(s->row[i], s->row[i + 1]);
@@ -567,14 +577,15 @@ static void compact_and_check(sf_sim_t *s)
     }
     for (uint32_t q = 0; q < s->ne; q++) {
         const int broken = s->broken[s->sp[q].ext];
-        ck_assert_int_eq(broken, q >= active);
+        if (q >= active) ck_assert(broken);
         ck_assert_uint_eq(s->int_of[s->sp[q].ext], q);
         if (s->sp_on) ck_assert_int_eq(s->sp_on[q], !broken);
         if (!broken) continue;
         ck_assert(SF_SK(s, q) == 0 && SF_SLC(s, q) == INFINITY);
+        if (s->c) ck_assert(s->c[q] == 0);
+        if (q < active) continue; /* in the rows: a cross spring's far end may be a ghost */
         ck_assert_uint_lt(SF_SI(s, q), s->sp[q].j); /* in-place ends, i < j */
         ck_assert_uint_eq(s->sg[q >> 2].e4[2 * (q & 3) + 1], 4 * s->sp[q].j);
-        if (s->c) ck_assert(s->c[q] == 0);
     }
     for (uint32_t t = 0; t < s->nt; t++)
         for (int e = 0; e < 3; e++)
@@ -596,15 +607,16 @@ static void compact_and_check(sf_sim_t *s)
 }
 
 /* The broken springs leave the rows without changing a bit: runs that compact when
- * due (compact_min 1: the share of the rows' springs alone decides) and between
- * every other call against runs that never do, one and two threads, undamped and damped, plain, with hinges (bending, the
- * combined criterion), with pressure on the intact triangles; the invariants after
- * each call, also with a re-partition in between. */
+ * due (compact_min 1: the share of the rows' springs alone decides; with threads the
+ * blocks' threads move their springs) and between every other call against runs that
+ * never do, one, two and three threads, undamped and damped, plain, with hinges
+ * (bending, the combined criterion), with pressure on the intact triangles; the
+ * invariants after each call, also with a re-partition in between. */
 START_TEST(compaction_same_bits)
 {
-    const uint32_t T = 1 + (uint32_t)(_i & 1);
+    const uint32_t T = _i < 12 ? 1 + (uint32_t)(_i & 1) : 3;
     const double zeta = (_i & 2) ? 0.5 : 0.0;
-    const int variant = _i >> 2; /* 0 plain, 1 bending, 2 pressure */
+    const int variant = (_i % 12) >> 2; /* 0 plain, 1 bending, 2 pressure */
     sf_mesh_t *m = mesh_n(2000, 53);
     sf_sim_options o;
     ck_assert_int_eq(SF_SIM_OPTIONS_DEFAULT(&o), SF_OK);
@@ -633,6 +645,7 @@ START_TEST(compaction_same_bits)
         ck_assert_int_eq(sf_sim_step(b, 60), SF_OK);
         ck_assert_uint_eq(a->row[a->n], a->ne);
         due_seen |= b->row[b->n] < b->ne;
+        assert_springs_consistent(b); /* as the steps' compactions (by block) left it */
         if (call & 1) compact_and_check(b); /* also between the due ones */
         if (call == 4 && T > 1) random_partition(b, &rng);
     }
@@ -733,7 +746,7 @@ int main(void)
     tcase_add_loop_test(c, prefetch_same_bits, 0, 8);
     tcase_add_loop_test(c, kernels_same_bits, 0, 16);
     tcase_add_loop_test(c, full_break_log_stops_within_a_step, 0, 2);
-    tcase_add_loop_test(c, compaction_same_bits, 0, 12);
+    tcase_add_loop_test(c, compaction_same_bits, 0, 16);
     tcase_add_loop_test(c, compaction_checkpoint_resumes, 0, 2);
     tcase_add_test(c, common_threshold_stored_once);
     suite_add_tcase(su, c);
