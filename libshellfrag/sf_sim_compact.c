@@ -14,11 +14,12 @@
  * ~5 MB), 45-100 ms at 10^6, a few steps' time. With threads each block's thread moves
  * its own springs, whose records are in its core's caches (one thread moving them all
  * took 1.3-1.5 ms at N = 23,000 with two: 7% of the benchmark's fragmenting run).
- * With broken springs accumulating at b a step, compacting every tau steps costs C / tau + b tau t / 2 a step (t: the time of
- * a spring in the loop), least at b tau = sqrt(2 C b / t): ~2,500 springs, about a
- * 27th, for the benchmark's fragmenting run at N = 23,000 on one thread. (Two threads
- * halve t, but the pass, serial, takes twice as long there, its data in two cores'
- * caches: 16ths instead of 32nds measured alike, in one process taking turns.)
+ * With broken springs accumulating at b a step, compacting every tau steps costs
+ * C / tau + b tau t / 2 a step (t: the time of a spring in the loop), least at
+ * b tau = sqrt(2 C b / t): ~2,500 springs, about a 27th, for the benchmark's
+ * fragmenting run at N = 23,000 on one thread. (Two threads halve both t and C. When
+ * one thread moved all springs it took twice as long there, and 16ths instead of 32nds
+ * measured alike, in one process taking turns.)
  *
  * Results do not change, bit for bit: every force is the same sum in the same order
  * without terms that were exact zeros (a broken spring's k and dashpot c are 0, so its
