@@ -21,7 +21,7 @@ void sf_sim_free(sf_sim_t *s)
     }
     void *p[] = {s->node_arena, s->xpub, s->defer, s->fd, s->m, s->x0, s->dloss, s->xprev, s->row, s->sp, s->sg,
                  s->k0, s->eps_th, s->c, s->int_of, s->cand, s->broken, s->hinge_of, s->sp_tri,
-                 s->tri, s->tri_sp, s->tri_on, s->tri_wc, s->whead, s->sp_on, s->hv, s->hs, s->hk, s->hth0, s->h_on, s->hcand, s->blk,
+                 s->tri, s->tri_sp, s->tri_on, s->tri_wc, s->whead, s->vol_c, s->sp_on, s->hv, s->hs, s->hk, s->hth0, s->h_on, s->hcand, s->blk,
                  s->in_sp, s->cross, s->rem, s->ex, s->in_g, s->vgh, s->claim, s->flag, s->log, s->fresh_sp, s->fresh_h, s->out_dir, s->pvd_times, s->pvd_steps};
     for (size_t i = 0; i < sizeof p / sizeof p[0]; i++) free(p[i]);
     sf__sim_pbound_free(&s->pb);
@@ -271,6 +271,26 @@ static int node_arena(sf_sim_t *s)
     return SF_OK;
 }
 
+/* 1 if the triangles form a closed oriented surface: every spring is an edge of exactly
+ * two triangles, which run along it in opposite directions (then the pressure work is
+ * the change of the enclosed volume: sf_sim_step.c, tri_pressure); 0 if not, -1 out of
+ * memory. */
+static int closed_surface(const sf_sim_t *s)
+{
+    uint8_t *up = calloc(s->ne ? s->ne : 1, 1), *down = calloc(s->ne ? s->ne : 1, 1);
+    int closed = up && down;
+    for (size_t k = 0; closed && k < 3 * (size_t)s->nt; k++) {
+        const uint32_t a = s->tri[k], b = s->tri[k - k % 3 + (k + 1) % 3], q = s->tri_sp[k];
+        uint8_t *c = a < b ? up + q : down + q;
+        closed = ++*c == 1;
+    }
+    for (uint32_t q = 0; closed && q < s->ne; q++) closed = up[q] && down[q];
+    const int rc = up && down ? closed : -1;
+    free(up);
+    free(down);
+    return rc;
+}
+
 #define ALLOC(p, count) \
     do { if (!((p) = calloc((count) != 0 ? (count) : 1, sizeof *(p)))) goto nomem; } while (0)
 
@@ -392,6 +412,9 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
         if (!s->xprev) goto nomem;
         memset(s->xprev, 0, sizeof *s->xprev * 4 * (size_t)n);
         ALLOC(s->sp_on, ne);
+        const int closed = closed_surface(s);
+        if (closed < 0) goto nomem;
+        if (closed) ALLOC(s->vol_c, SF__WORK_CHUNKS(nt));
         if (s->nthreads > 1) { /* the threads' pressure passes (sf_sim_pbound.c) */
             ALLOC(s->tri_wc, SF__WORK_CHUNKS(nt));
             ALLOC(s->whead, (size_t)s->nthreads * SF__WORK_CHUNK);

@@ -212,6 +212,15 @@ struct sf_sim {
      * barrier (sf_sim_pbound.c); the work summed by chunks (SF__WORK_CHUNK) */
     sf__pbound pb;
     double *tri_wc;      /* [SF__WORK_CHUNKS(nt)] the sums of the work terms by chunk */
+    /* The pressure work from the enclosed volume (sf_sim_step.c, tri_pressure): with
+     * the triangles a closed surface (every spring an edge of two triangles, run in
+     * opposite directions), [SF__WORK_CHUNKS(nt)] each chunk's sum of the triangles'
+     * x_0 . n (3 times its tetrahedron's volume from the origin) at the last force
+     * evaluation, else NULL; whether this evaluation uses it, the weight of the step's
+     * two ends (how many of them were loaded). */
+    double *vol_c;
+    int press_vol;
+    double press_ends;
     double *whead;       /* [nblocks][SF__WORK_CHUNK] each block's terms before its first
                             chunk start (that chunk's sum goes on from the block before) */
     uint8_t *sp_on;    /* [ne] internal order: k > 0 (unbroken), NULL without pressure: the
@@ -360,9 +369,11 @@ int sf__sim_have_avx2(void);
 /* The pressure geometry of the triangles t[0..3] with AVX2 (sf_sim_pressure_avx2.c; only
  * when s->simd): the force P0 n / 3 of triangle t[e] at x on each of its vertices,
  * added to f for the lanes whose bit is set in `on` (in lane order), or with f NULL
- * stored for every lane as rows fv[3 e .. 3 e + 2] (12 doubles); w[e] = (P0 (sw / 18) / 2) ends[e], its swept-volume work from xprev to x
- * weighted by the ends it was loaded at (0.0 where ends[e] = 0): the operations of the
- * scalar tri_pressure and its force update (sf_sim_step.c) in each lane, bitwise. */
+ * stored for every lane as rows fv[3 e .. 3 e + 2] (12 doubles); w[e] =
+ * (P0 (sw / 18) / 2) ends[e], its swept-volume work from xprev to x weighted by the
+ * ends it was loaded at (0.0 where ends[e] = 0; with s->press_vol x_0 . n where loaded
+ * now or at an end, sf_sim_step.c tri_pressure): the operations of the scalar
+ * tri_pressure and its force update (sf_sim_step.c) in each lane, bitwise. */
 void sf__sim_pressure4_avx2(const sf_sim_t *s, const uint32_t t[4], unsigned on,
                             const double ends[4], double *f, double *fv, double w[4]);
 /* The blocks' node bounds bnd[0 .. nblocks] (0 = bnd[0] < bnd[1] < .. < bnd[nblocks] =

@@ -120,9 +120,6 @@ __attribute__((target("avx2"))) void sf__sim_pressure4_avx2(const sf_sim_t *s, c
     vertex4(s->x, s->tri, t, 0, &x0.x, &x0.y, &x0.z);
     vertex4(s->x, s->tri, t, 1, &x1.x, &x1.y, &x1.z);
     vertex4(s->x, s->tri, t, 2, &x2.x, &x2.y, &x2.z);
-    vertex4(s->xprev, s->tri, t, 0, &p0.x, &p0.y, &p0.z);
-    vertex4(s->xprev, s->tri, t, 1, &p1.x, &p1.y, &p1.z);
-    vertex4(s->xprev, s->tri, t, 2, &p2.x, &p2.y, &p2.z);
     const __m256d P = _mm256_set1_pd(s->opt.p0), three = _mm256_set1_pd(3.0);
     const v3 n1 = area4(x0, x1, x2);
     const __m256d fx = _mm256_div_pd(_mm256_mul_pd(P, n1.x), three);
@@ -130,6 +127,21 @@ __attribute__((target("avx2"))) void sf__sim_pressure4_avx2(const sf_sim_t *s, c
     const __m256d fz = _mm256_div_pd(_mm256_mul_pd(P, n1.z), three);
     if (f) scatter4(f, s->tri, t, on, fx, fy, fz);
     else store_rows(fv, fx, fy, fz);
+    const __m256d e = _mm256_loadu_pd(ends);
+    const __m256d loaded = _mm256_cmp_pd(e, _mm256_setzero_pd(), _CMP_NEQ_OQ);
+    if (s->press_vol) { /* x_0 . n of the lanes loaded now or at either end */
+        const __m256i bit = _mm256_set_epi64x(8, 4, 2, 1);
+        const __m256d now = _mm256_castsi256_pd(_mm256_cmpeq_epi64(
+            _mm256_and_si256(_mm256_set1_epi64x((long long)on), bit), bit));
+        const __m256d xn = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(x0.x, n1.x),
+                                                       _mm256_mul_pd(x0.y, n1.y)),
+                                         _mm256_mul_pd(x0.z, n1.z));
+        _mm256_storeu_pd(w, _mm256_and_pd(_mm256_or_pd(loaded, now), xn));
+        return;
+    }
+    vertex4(s->xprev, s->tri, t, 0, &p0.x, &p0.y, &p0.z);
+    vertex4(s->xprev, s->tri, t, 1, &p1.x, &p1.y, &p1.z);
+    vertex4(s->xprev, s->tri, t, 2, &p2.x, &p2.y, &p2.z);
     const v3 n0 = area4(p0, p1, p2), nh = area4(mid4(p0, x0), mid4(p1, x1), mid4(p2, x2));
     __m256d sw = _mm256_setzero_pd();
     sw = _mm256_add_pd(sw, swept4(x0.x, x1.x, x2.x, p0.x, p1.x, p2.x, n0.x, nh.x, n1.x));
@@ -137,8 +149,6 @@ __attribute__((target("avx2"))) void sf__sim_pressure4_avx2(const sf_sim_t *s, c
     sw = _mm256_add_pd(sw, swept4(x0.z, x1.z, x2.z, p0.z, p1.z, p2.z, n0.z, nh.z, n1.z));
     const __m256d a = _mm256_mul_pd(_mm256_mul_pd(P, _mm256_div_pd(sw, _mm256_set1_pd(18.0))),
                                     _mm256_set1_pd(0.5));
-    const __m256d e = _mm256_loadu_pd(ends);
-    const __m256d loaded = _mm256_cmp_pd(e, _mm256_setzero_pd(), _CMP_NEQ_OQ);
     _mm256_storeu_pd(w, _mm256_and_pd(loaded, _mm256_mul_pd(a, e)));
 }
 

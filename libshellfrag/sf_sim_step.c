@@ -257,7 +257,13 @@ ALWAYS_INLINE int tri_flags(sf_sim_t *s, uint32_t t, int advanced, int *ends)
  * centroid moves straight (by the sum of the vertex moves / 3), so on a closed surface
  * the sum is exactly P0 * (V(t+dt) - V(t)). Divisions are few on purpose: at about 5
  * cycles each they were most of a pressure step (21 per triangle; now 4). The AVX2
- * version (sf_sim_pressure_avx2.c, tri_pressure4) does these operations in each lane. */
+ * version (sf_sim_pressure_avx2.c, tri_pressure4) does these operations in each lane.
+ * So when the triangles are a closed surface loaded alike at both ends of the step
+ * (press_vol: pressure_work_mode), *w is instead x_0 . n, three times the volume of
+ * the tetrahedron (origin, x_0, x_1, x_2), whose sum over the surface is 3 V: the work
+ * is P0 (V(t+dt) - V(t)) from the chunks' sums now and at the last evaluation (work_of),
+ * a dot product a triangle instead of two more area vectors and the midpoints (the
+ * larger half of the pressure kernel). */
 ALWAYS_INLINE int tri_pressure(sf_sim_t *s, uint32_t t, int advanced, double fv[3], double *w)
 {
     const double P = s->opt.p0;
@@ -270,7 +276,9 @@ ALWAYS_INLINE int tri_pressure(sf_sim_t *s, uint32_t t, int advanced, double fv[
     const double *x0 = SF_X4(x, v[0]), *x1 = SF_X4(x, v[1]), *x2 = SF_X4(x, v[2]);
     double n1[3];
     area_vector(x0, x1, x2, n1);
-    if (ends) {
+    if (s->press_vol) {
+        *w = (x0[0] * n1[0] + x0[1] * n1[1]) + x0[2] * n1[2]; /* 3 V_t: press_work */
+    } else if (ends) {
         const double *p0 = SF_X4(xp, v[0]), *p1 = SF_X4(xp, v[1]), *p2 = SF_X4(xp, v[2]);
         double n0[3], nh[3], mid[3][3], sw = 0;
         for (int d = 0; d < 3; d++) {
@@ -319,13 +327,32 @@ static void add_tri_force(sf_sim_t *s, uint32_t t, const double fv[3])
     }
 }
 
+/* Chunk c's sum of work terms into the step's sum: as it is (swept volumes), or its
+ * change since the last evaluation (press_vol: x_0 . n), which it replaces. */
+static inline void add_chunk(sf_sim_t *s, double *work, uint32_t c, double chunk)
+{
+    if (s->press_vol) {
+        *work += chunk - s->vol_c[c];
+        s->vol_c[c] = chunk;
+    } else {
+        *work += chunk;
+    }
+}
+
+/* The step's pressure work from the chunks' sum (press_vol: 3 dV, weighted by the
+ * step's ends as tri_pressure weighs each triangle's swept volume). */
+static double work_of(const sf_sim_t *s, double work)
+{
+    return s->press_vol ? s->opt.p0 * (work / 3.0) * (0.5 * s->press_ends) : work;
+}
+
 /* Triangle t's work term w into the step's sum as SF__WORK_CHUNK defines it: *chunk
- * sums a chunk's terms, which go into *work at the chunk's end. */
-static inline void add_work(double *work, double *chunk, uint32_t t, uint32_t nt, double w)
+ * sums a chunk's terms, which go into *work at the chunk's end (add_chunk). */
+static inline void add_work(sf_sim_t *s, double *work, double *chunk, uint32_t t, double w)
 {
     *chunk += w;
-    if ((t + 1) % SF__WORK_CHUNK == 0 || t + 1 == nt) {
-        *work += *chunk;
+    if ((t + 1) % SF__WORK_CHUNK == 0 || t + 1 == s->nt) {
+        add_chunk(s, work, t / SF__WORK_CHUNK, *chunk);
         *chunk = 0;
     }
 }
@@ -334,21 +361,21 @@ static inline void add_work(double *work, double *chunk, uint32_t t, uint32_t nt
  * its vertices (f_n gets its triangles' forces in triangle order). */
 static void pressure_scatter(sf_sim_t *s, int advanced)
 {
-    double work = 0, chunk = 0, w, fv[3];
+    double work = 0, chunk = 0, w, fv[3] = {0};
     uint32_t t = 0;
     if (s->simd)
         for (; t + 4 <= s->nt; t += 4) {
             const uint32_t ids[4] = {t, t + 1, t + 2, t + 3};
             double w4[4];
             tri_pressure4(s, ids, advanced, s->f, NULL, w4);
-            for (uint32_t e = 0; e < 4; e++) add_work(&work, &chunk, t + e, s->nt, w4[e]);
+            for (uint32_t e = 0; e < 4; e++) add_work(s, &work, &chunk, t + e, w4[e]);
         }
     for (; t < s->nt; t++) {
         const int on = tri_pressure(s, t, advanced, fv, &w);
-        add_work(&work, &chunk, t, s->nt, w);
+        add_work(s, &work, &chunk, t, w);
         if (on) add_tri_force(s, t, fv);
     }
-    s->w_press += work;
+    s->w_press += work_of(s, work);
 }
 
 /* The same shared by threads (sf_sim_pbound.c): pressure_tris computes each block's
@@ -453,8 +480,8 @@ static void pressure_boundary(sf_sim_t *s)
             s->tri_wc[t / SF__WORK_CHUNK] += head[t - B->t_lo];
     }
     double work = 0; /* add_work's sum */
-    for (uint32_t c = 0; c < SF__WORK_CHUNKS(s->nt); c++) work += s->tri_wc[c];
-    s->w_press += work;
+    for (uint32_t c = 0; c < SF__WORK_CHUNKS(s->nt); c++) add_chunk(s, &work, c, s->tri_wc[c]);
+    s->w_press += work_of(s, work);
 }
 
 static double spring_strain(const sf_sim_t *s, uint32_t q, double *r_out)
@@ -614,6 +641,22 @@ static void apply_breaks(sf_sim_t *s)
     for (uint32_t k = 0; k < s->n_hcand; k++) break_spring(s, s->hcand[k]);
 }
 
+/* Whether this force evaluation's pressure work comes from the enclosed volume
+ * (tri_pressure), set before it: the triangles a closed surface (vol_c), all loaded
+ * alike at both ends of the step (all: always; intact: while no spring is broken, as
+ * every spring is an edge; pulse: all on or off together), and loaded at one of them at
+ * least or, with no step to book, now (the last evaluation's sums are then those of
+ * xprev: an evaluation not of this kind happens only once the loads differ or stop for
+ * good). */
+static void pressure_work_mode(sf_sim_t *s, int advanced)
+{
+    const int mode = s->opt.pressure_mode, pulse = mode == SF_PRESSURE_PULSE;
+    const int on = !pulse || s->t < s->opt.pulse_duration, was_on = !pulse || s->tri_on[0];
+    s->press_vol = s->vol_c && (mode != SF_PRESSURE_INTACT || s->n_broken == 0) &&
+                   (on || (was_on && advanced));
+    s->press_ends = advanced ? on + was_on : 0;
+}
+
 static void serial_forces(sf_sim_t *s, int advanced)
 {
     s->n_hcand = 0;
@@ -712,6 +755,7 @@ static int take_block(sf_sim_t *s, int phase, int t, int *k)
 
 void sf__sim_compute_forces(sf_sim_t *s, int advanced)
 {
+    if (s->opt.p0 > 0) pressure_work_mode(s, advanced);
     memset(s->f, 0, sizeof *s->f * 4 * (size_t)s->n); /* no drift used it up */
     if (s->ghosts) sf__sim_ghost_export_all(s); /* x, v may be new (set, load) */
     reset_claims(s);
@@ -997,9 +1041,8 @@ static int one_step(sf_sim_t *s, int predrift)
     s->t = (double)s->steps * s->dt;
     s->predrifted = 0;
     if (drifted && s->predrift_bad) return diverged_error(s); /* this step's drift */
-    /* no deferred drift or fresh break is pending here; out of memory the broken
-     * springs just stay in the rows */
-    /* compaction: the first phases of the step's parallel part (compact_part; out of
+    if (s->opt.p0 > 0) pressure_work_mode(s, 1); /* before the threads' triangles */
+    /* no deferred drift or fresh break is pending here. Compaction: the first phases of the step's parallel part (compact_part; out of
      * memory the broken springs just stay in the rows). After it the balance window
      * starts anew, so no balance check then. */
     const int compact = sf__sim_compact_due(s) && sf__sim_compact_begin(s) == SF_OK;

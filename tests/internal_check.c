@@ -312,6 +312,68 @@ START_TEST(pressure_triangles_by_block)
 }
 END_TEST
 
+/* The volume enclosed by the triangles at the sim's positions. */
+static double enclosed_volume(const sf_sim_t *s)
+{
+    const double *x = sf_sim_positions(s, NULL);
+    double v = 0;
+    for (uint32_t t = 0; t < s->nt; t++) {
+        const double *a = x + 3 * s->tri[3 * t], *b = x + 3 * s->tri[3 * t + 1];
+        const double *c = x + 3 * s->tri[3 * t + 2];
+        v += (a[0] * (b[1] * c[2] - b[2] * c[1]) + a[1] * (b[2] * c[0] - b[0] * c[2]) +
+              a[2] * (b[0] * c[1] - b[1] * c[0])) / 6.0;
+    }
+    return v;
+}
+
+/* On a closed surface loaded alike at both ends of every step the pressure work comes
+ * from the change of the enclosed volume (vol_c, tri_pressure): it agrees with the sum
+ * of the triangles' swept volumes (the same run with vol_c removed) to rounding, and in
+ * mode all with P0 (V - V0) from the positions; the trajectories are the same bits.
+ * Modes all, intact (breaking: swept volumes from the first break on), pulse (ending
+ * within the run); one and two threads. */
+START_TEST(pressure_work_from_volume)
+{
+    const int mode = _i % 3;
+    sf_mesh_t *m = mesh_n(2000, 67);
+    sf_sim_options o;
+    ck_assert_int_eq(SF_SIM_OPTIONS_DEFAULT(&o), SF_OK);
+    o.pressure_mode = mode == 0 ? SF_PRESSURE_ALL : mode == 1 ? SF_PRESSURE_INTACT
+                                                               : SF_PRESSURE_PULSE;
+    o.p0 = mode == 1 ? 0.1 : 0.01; /* intact: membrane strain 0.05, it breaks */
+    o.pulse_duration = 0.05;
+    o.zeta = 0.0;
+    o.threads = 1 + _i / 3;
+    sf_sim_t *a = NULL, *b = NULL;
+    ck_assert_int_eq(sf_sim_create(&a, m, &o), SF_OK);
+    ck_assert_int_eq(sf_sim_create(&b, m, &o), SF_OK);
+    ck_assert_ptr_nonnull(a->vol_c); /* the mesh is a closed surface */
+    free(b->vol_c);
+    b->vol_c = NULL;
+    const double v0 = enclosed_volume(a);
+    for (int call = 0; call < 6; call++) {
+        ck_assert_int_eq(sf_sim_step(a, 50), SF_OK);
+        ck_assert_int_eq(sf_sim_step(b, 50), SF_OK);
+        sf_sim_energy ea = {.struct_size = sizeof ea}, eb = {.struct_size = sizeof eb};
+        ck_assert_int_eq(sf_sim_get_energy(a, &ea), SF_OK);
+        ck_assert_int_eq(sf_sim_get_energy(b, &eb), SF_OK);
+        ck_assert(eb.pressure_work > 0);
+        ck_assert_double_eq_tol(ea.pressure_work, eb.pressure_work, 1e-11 * eb.pressure_work);
+        if (mode == 0) {
+            const double dv = o.p0 * (enclosed_volume(a) - v0);
+            ck_assert_double_eq_tol(ea.pressure_work, dv, 1e-10 * dv);
+        }
+        ck_assert(memcmp(sf_sim_positions(a, NULL), sf_sim_positions(b, NULL), 24 * a->n) == 0);
+    }
+    if (mode == 1) ck_assert_uint_gt(sf_sim_n_broken(a), 0);
+    if (mode == 2) ck_assert(sf_sim_time(a) > o.pulse_duration);
+    ck_assert(!a->press_vol || mode == 0); /* the loads stopped being alike, or ended */
+    sf_sim_free(a);
+    sf_sim_free(b);
+    sf_mesh_free(m);
+}
+END_TEST
+
 /* Called from inside a parallel region (nested ones inactive), a two-thread simulation
  * gets a team of one thread, which then takes both blocks through the shared counters
  * (take_block): the same bits as with one thread. */
@@ -739,6 +801,7 @@ int main(void)
     tcase_set_timeout(c, 120);
     tcase_add_loop_test(c, any_partition_same_bits, 0, 4);
     tcase_add_loop_test(c, pressure_triangles_by_block, 0, 6);
+    tcase_add_loop_test(c, pressure_work_from_volume, 0, 6);
     tcase_add_test(c, balance_follows_speeds);
     tcase_add_test(c, balance_windows_grow);
     tcase_add_loop_test(c, sort_u64_matches_qsort, 0, 3);
