@@ -907,9 +907,9 @@ static void compact_part(sf_sim_t *s)
 }
 
 /* The parallel part of a step, run by every thread t of the team (one_step): the
- * compaction if due, the drift
- * unless the last step drifted ahead, the forces of the blocks (with the fused kick and
- * the drift ahead, if planned), else the team's serial forces and the kick. */
+ * compaction if due, the drift unless the last step drifted ahead, the forces of the
+ * blocks (with the fused kick and the drift ahead, if planned), else the team's serial
+ * forces and the kick. */
 static void step_part(sf_sim_t *s, int t, const sf__step_plan *p)
 {
     const int T = s->nthreads;
@@ -922,9 +922,10 @@ static void step_part(sf_sim_t *s, int t, const sf__step_plan *p)
     /* every thread reads the same flags after the barrier: all skip, or none */
     if (any_diverged(s)) return;
     k = 0;
-    /* the triangles' pressure (team_forces gathers it) with the block's springs: one
-     * barrier a step less than a phase of its own, and the balance weighs it in the
-     * block's busy time (in one process taking turns, N = 23,000, two threads: alike) */
+    /* the triangles' pressure (pressure_tris; team_forces adds the boundary nodes')
+     * with the block's springs unless hinges come first: one barrier a step less than
+     * a phase of its own, and the balance weighs it in the block's busy time (in one
+     * process taking turns, N = 23,000, two threads: alike) */
     const int tris = !p->fused && !s->nh && pressure_threaded(s);
     while ((b = take_block(s, PHASE_FORCES, t, &k)) >= 0) {
         const double t0 = T > 1 ? omp_get_wtime() : 0;
@@ -1042,9 +1043,9 @@ static int one_step(sf_sim_t *s, int predrift)
     s->predrifted = 0;
     if (drifted && s->predrift_bad) return diverged_error(s); /* this step's drift */
     if (s->opt.p0 > 0) pressure_work_mode(s, 1); /* before the threads' triangles */
-    /* no deferred drift or fresh break is pending here. Compaction: the first phases of the step's parallel part (compact_part; out of
-     * memory the broken springs just stay in the rows). After it the balance window
-     * starts anew, so no balance check then. */
+    /* No deferred drift or fresh break is pending here. A compaction is the first phases
+     * of the step's parallel part (compact_part; out of memory the broken springs just
+     * stay in the rows); after it the balance window starts anew, so no balance check. */
     const int compact = sf__sim_compact_due(s) && sf__sim_compact_begin(s) == SF_OK;
     if (!compact) sf__sim_balance(s);
     /* Few synchronisation points per step: a start and an end when the kick is fused

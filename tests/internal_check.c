@@ -374,6 +374,74 @@ START_TEST(pressure_work_from_volume)
 }
 END_TEST
 
+/* The volume form of the pressure work needs a closed oriented surface: a tetrahedron's
+ * four outward faces are one (the work then P0 (V - V0), and the swept volumes' sum to
+ * rounding), three of them are not, nor are four faces with one turned inward (both:
+ * the swept volumes). */
+START_TEST(pressure_volume_needs_closed_surface)
+{
+    const double x[12] = {1, 1, 1, 1, -1, -1, -1, 1, -1, -1, -1, 1}, mass[4] = {1, 1, 1, 1};
+    const uint32_t sp[12] = {0, 1, 0, 2, 0, 3, 1, 2, 1, 3, 2, 3};
+    const double k[6] = {1, 1, 1, 1, 1, 1};
+    uint32_t tri[12] = {0, 1, 2, 0, 2, 3, 0, 3, 1, 1, 3, 2};
+    for (int f = 0; f < 4; f++) { /* outward winding: (b - a) x (c - a) away from 0 */
+        uint32_t *v = tri + 3 * f;
+        const double *a = x + 3 * v[0], *b = x + 3 * v[1], *c = x + 3 * v[2];
+        const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+        const double w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+        const double n[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2],
+                             u[0] * w[1] - u[1] * w[0]};
+        if (n[0] * (a[0] + b[0] + c[0]) + n[1] * (a[1] + b[1] + c[1]) +
+                n[2] * (a[2] + b[2] + c[2]) < 0) {
+            const uint32_t tmp = v[1];
+            v[1] = v[2];
+            v[2] = tmp;
+        }
+    }
+    for (int variant = 0; variant < 3; variant++) {
+        uint32_t tr[12];
+        memcpy(tr, tri, sizeof tr);
+        if (variant == 2) { /* the last face inward */
+            const uint32_t tmp = tr[10];
+            tr[10] = tr[11];
+            tr[11] = tmp;
+        }
+        sf_sim_network net = {.struct_size = sizeof net, .n_nodes = 4, .n_springs = 6,
+                              .n_triangles = variant == 1 ? 3 : 4, .positions = x,
+                              .masses = mass, .springs = sp, .stiffness = k,
+                              .triangles = tr};
+        sf_sim_options o;
+        ck_assert_int_eq(SF_SIM_OPTIONS_DEFAULT(&o), SF_OK);
+        o.p0 = 0.01;
+        o.pressure_mode = SF_PRESSURE_ALL;
+        o.eps_c = 5; /* no break */
+        sf_sim_t *s = NULL;
+        ck_assert_int_eq(sf_sim_create_network(&s, &net, &o), SF_OK);
+        ck_assert_int_eq(s->vol_c != NULL, variant == 0);
+        const double v0 = enclosed_volume(s);
+        ck_assert_int_eq(sf_sim_step(s, 200), SF_OK);
+        sf_sim_energy e = {.struct_size = sizeof e};
+        ck_assert_int_eq(sf_sim_get_energy(s, &e), SF_OK);
+        if (variant == 0) { /* and the swept volumes' sum: the same to rounding */
+            const double dv = o.p0 * (enclosed_volume(s) - v0);
+            ck_assert(dv > 0);
+            ck_assert_double_eq_tol(e.pressure_work, dv, 1e-10 * dv);
+            sf_sim_t *b = NULL;
+            ck_assert_int_eq(sf_sim_create_network(&b, &net, &o), SF_OK);
+            free(b->vol_c);
+            b->vol_c = NULL;
+            ck_assert_int_eq(sf_sim_step(b, 200), SF_OK);
+            sf_sim_energy eb = {.struct_size = sizeof eb};
+            ck_assert_int_eq(sf_sim_get_energy(b, &eb), SF_OK);
+            ck_assert_double_eq_tol(e.pressure_work, eb.pressure_work, 1e-11 * dv);
+            ck_assert(memcmp(sf_sim_positions(s, NULL), sf_sim_positions(b, NULL), 96) == 0);
+            sf_sim_free(b);
+        }
+        sf_sim_free(s);
+    }
+}
+END_TEST
+
 /* Called from inside a parallel region (nested ones inactive), a two-thread simulation
  * gets a team of one thread, which then takes both blocks through the shared counters
  * (take_block): the same bits as with one thread. */
@@ -802,6 +870,7 @@ int main(void)
     tcase_add_loop_test(c, any_partition_same_bits, 0, 4);
     tcase_add_loop_test(c, pressure_triangles_by_block, 0, 6);
     tcase_add_loop_test(c, pressure_work_from_volume, 0, 6);
+    tcase_add_test(c, pressure_volume_needs_closed_surface);
     tcase_add_test(c, balance_follows_speeds);
     tcase_add_test(c, balance_windows_grow);
     tcase_add_loop_test(c, sort_u64_matches_qsort, 0, 3);
