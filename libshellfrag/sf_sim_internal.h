@@ -350,6 +350,10 @@ typedef struct sf__net {
 int sf__sim_options_load(sf_sim_options *out, const sf_sim_options *user, char *err);
 int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt);
 void sf__sim_compute_forces(sf_sim_t *s, int advanced);
+/* The enclosed volume's chunk sums (vol_c) at the positions x, as a force evaluation
+ * in the volume form leaves them (sf_sim_step.c): for a state loaded with its forces
+ * (sf_sim_io.c), whose next step may book its work from them. */
+void sf__sim_volume_sums(sf_sim_t *s);
 /* Rows [B->lo, B->hi) of the undamped spring kernel with AVX2 (sf_sim_kernel_avx2.c):
  * bitwise the same as the scalar loop of sf_sim_step.c; returns the break candidates
  * written to cand. Only call when sf__sim_have_avx2(). */

@@ -197,6 +197,7 @@ int sf_sim_load_buffer(sf_sim_t **out, const void *data, size_t size)
         if (!sf__finite(s->xpub[i]) || !sf__finite(s->v[i]) || !sf__finite(s->f[4 * (i / 3) + i % 3]))
             BAD("checkpoint: non-finite state value at %zu", i);
     sf__sim_unpublish(s);
+    sf__sim_volume_sums(s); /* the forces come from the file: no evaluation sets them */
     uint64_t cnt = 0;
     for (uint32_t e = 0; e < ne; e++) {
         if (s->broken[e] > 1) BAD("checkpoint: broken flag %u of spring %u", s->broken[e], e);

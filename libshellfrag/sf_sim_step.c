@@ -641,6 +641,22 @@ static void apply_breaks(sf_sim_t *s)
     for (uint32_t k = 0; k < s->n_hcand; k++) break_spring(s, s->hcand[k]);
 }
 
+void sf__sim_volume_sums(sf_sim_t *s)
+{
+    if (!s->vol_c) return;
+    double chunk = 0, n[3];
+    for (uint32_t t = 0; t < s->nt; t++) {
+        const uint32_t *v = s->tri + 3 * (size_t)t;
+        const double *x0 = SF_X(s, v[0]);
+        area_vector(x0, SF_X(s, v[1]), SF_X(s, v[2]), n);
+        chunk += (x0[0] * n[0] + x0[1] * n[1]) + x0[2] * n[2]; /* tri_pressure's term */
+        if ((t + 1) % SF__WORK_CHUNK == 0 || t + 1 == s->nt) {
+            s->vol_c[t / SF__WORK_CHUNK] = chunk;
+            chunk = 0;
+        }
+    }
+}
+
 /* Whether this force evaluation's pressure work comes from the enclosed volume
  * (tri_pressure), set before it: the triangles a closed surface (vol_c), all loaded
  * alike at both ends of the step (all: always; intact: while no spring is broken, as

@@ -312,6 +312,8 @@ START_TEST(pressure_triangles_by_block)
 }
 END_TEST
 
+static void temp_file(char *path, size_t size);
+
 /* The volume enclosed by the triangles at the sim's positions. */
 static double enclosed_volume(const sf_sim_t *s)
 {
@@ -367,6 +369,21 @@ START_TEST(pressure_work_from_volume)
     }
     if (mode == 1) ck_assert_uint_gt(sf_sim_n_broken(a), 0);
     if (mode == 2) ck_assert(sf_sim_time(a) > o.pulse_duration);
+    if (mode == 0) { /* a checkpoint resumes with the volume's sums of its positions */
+        char path[512];
+        temp_file(path, sizeof path);
+        ck_assert_int_eq(sf_sim_save(a, path), SF_OK);
+        sf_sim_t *c = NULL;
+        ck_assert_int_eq(sf_sim_load(&c, path), SF_OK);
+        unlink(path);
+        ck_assert_int_eq(sf_sim_step(a, 50), SF_OK);
+        ck_assert_int_eq(sf_sim_step(c, 50), SF_OK);
+        sf_sim_energy ea = {.struct_size = sizeof ea}, ec = {.struct_size = sizeof ec};
+        ck_assert_int_eq(sf_sim_get_energy(a, &ea), SF_OK);
+        ck_assert_int_eq(sf_sim_get_energy(c, &ec), SF_OK);
+        ck_assert(ea.pressure_work == ec.pressure_work);
+        sf_sim_free(c);
+    }
     ck_assert(!a->press_vol || mode == 0); /* the loads stopped being alike, or ended */
     sf_sim_free(a);
     sf_sim_free(b);
