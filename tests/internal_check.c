@@ -312,7 +312,26 @@ START_TEST(pressure_triangles_by_block)
 }
 END_TEST
 
-static void temp_file(char *path, size_t size);
+static void temp_file(char *path, size_t size)
+{
+    const char *dir = getenv("TMPDIR");
+    snprintf(path, size, "%s/sf-internal-XXXXXX", dir ? dir : "/tmp");
+    const int fd = mkstemp(path);
+    ck_assert_int_ge(fd, 0);
+    close(fd);
+}
+
+/* A copy of s through a checkpoint file (sf_sim_save, sf_sim_load). */
+static sf_sim_t *saved_and_loaded(const sf_sim_t *s)
+{
+    char path[512];
+    temp_file(path, sizeof path);
+    ck_assert_int_eq(sf_sim_save(s, path), SF_OK);
+    sf_sim_t *c = NULL;
+    ck_assert_int_eq(sf_sim_load(&c, path), SF_OK);
+    unlink(path);
+    return c;
+}
 
 /* The volume enclosed by the triangles at the sim's positions. */
 static double enclosed_volume(const sf_sim_t *s)
@@ -370,12 +389,7 @@ START_TEST(pressure_work_from_volume)
     if (mode == 1) ck_assert_uint_gt(sf_sim_n_broken(a), 0);
     if (mode == 2) ck_assert(sf_sim_time(a) > o.pulse_duration);
     if (mode == 0) { /* a checkpoint resumes with the volume's sums of its positions */
-        char path[512];
-        temp_file(path, sizeof path);
-        ck_assert_int_eq(sf_sim_save(a, path), SF_OK);
-        sf_sim_t *c = NULL;
-        ck_assert_int_eq(sf_sim_load(&c, path), SF_OK);
-        unlink(path);
+        sf_sim_t *c = saved_and_loaded(a);
         ck_assert_int_eq(sf_sim_step(a, 50), SF_OK);
         ck_assert_int_eq(sf_sim_step(c, 50), SF_OK);
         sf_sim_energy ea = {.struct_size = sizeof ea}, ec = {.struct_size = sizeof ec};
@@ -672,14 +686,6 @@ END_TEST
 
 
 /* A new empty file's path under $TMPDIR (or /tmp) in path[size]. */
-static void temp_file(char *path, size_t size)
-{
-    const char *dir = getenv("TMPDIR");
-    snprintf(path, size, "%s/sf-internal-XXXXXX", dir ? dir : "/tmp");
-    const int fd = mkstemp(path);
-    ck_assert_int_ge(fd, 0);
-    close(fd);
-}
 
 /* Spring q joins nodes a and b. */
 static void assert_joins(const sf_sim_t *s, uint32_t q, uint32_t a, uint32_t b)
@@ -828,12 +834,7 @@ START_TEST(compaction_checkpoint_resumes)
     ck_assert_int_eq(sf_sim_step(c, 300), SF_OK);
     ck_assert_uint_lt(a->row[a->n], a->ne); /* it compacted when due */
     compact_and_check(a);
-    char path[512];
-    temp_file(path, sizeof path);
-    ck_assert_int_eq(sf_sim_save(a, path), SF_OK);
-    sf_sim_t *b = NULL;
-    ck_assert_int_eq(sf_sim_load(&b, path), SF_OK);
-    unlink(path);
+    sf_sim_t *b = saved_and_loaded(a);
     ck_assert_uint_eq(b->row[b->n], b->ne);
     b->compact_min = 1;
     ck_assert_int_eq(sf_sim_step(a, 200), SF_OK);
