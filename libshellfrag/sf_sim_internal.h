@@ -440,8 +440,9 @@ void sf__sim_balance(sf_sim_t *s);
 /* Compaction (sf_sim_compact.c): whether it is due (checked before each step, when no
  * deferred drift or fresh break is pending; some broken spring is in the rows); the
  * broken springs of the rows to the tail (SF_ENOMEM: nothing moved). Results do not
- * change. In phases by block, shared by threads: begin (SF_ENOMEM: nothing to do, no
- * buffer), each phase 0 .. SF__COMPACT_PHASES - 1 for every block (a phase after all
+ * change. In phases by block, shared by threads: begin (only with a broken spring in
+ * the rows: the buffers and the blocks' starts; SF_ENOMEM: none kept, skip the
+ * compaction), each phase 0 .. SF__COMPACT_PHASES - 1 for every block (a phase after all
  * blocks' previous one), end (frees the buffers); sf__sim_compact does it all. */
 int sf__sim_compact_due(const sf_sim_t *s);
 int sf__sim_compact(sf_sim_t *s);
