@@ -137,7 +137,7 @@ size_t sf_sim_memory_bytes(const sf_sim_t *s)
     if (s->vgh) b += (size_t)s->gcap * 72;
     if (s->xprev) b += n * 32 + e; /* and sp_on */
     if (s->tri_wc) /* tri_wc, whead, the boundary tables */
-        b += (SF__WORK_CHUNKS(t) + (size_t)s->nthreads * SF__WORK_CHUNK) * 8 +
+        b += 2 * (SF__WORK_CHUNKS(t) + (size_t)s->nthreads * SF__WORK_CHUNK) * 8 +
              sf__sim_pbound_bytes(&s->pb);
     if (s->c) b += e * 8;
     if (s->fd) b += n * (32 + 8); /* and dloss */

@@ -416,8 +416,8 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
         if (closed < 0) goto nomem;
         if (closed) ALLOC(s->vol_c, SF__WORK_CHUNKS(nt));
         if (s->nthreads > 1) { /* the threads' pressure passes (sf_sim_pbound.c) */
-            ALLOC(s->tri_wc, SF__WORK_CHUNKS(nt));
-            ALLOC(s->whead, (size_t)s->nthreads * SF__WORK_CHUNK);
+            ALLOC(s->tri_wc, 2 * (size_t)SF__WORK_CHUNKS(nt));
+            ALLOC(s->whead, (size_t)s->nthreads * 2 * SF__WORK_CHUNK);
         }
     }
     if (opt->bending) {

@@ -211,18 +211,21 @@ struct sf_sim {
      * to f of its interior nodes and stored for the boundary nodes, gathered after the
      * barrier (sf_sim_pbound.c); the work summed by chunks (SF__WORK_CHUNK) */
     sf__pbound pb;
-    double *tri_wc;      /* [SF__WORK_CHUNKS(nt)] the sums of the work terms by chunk */
+    double *tri_wc;      /* [SF__WORK_CHUNKS(nt)][2] the sums of the work terms w, x by
+                            chunk (tri_pressure) */
     /* The pressure work from the enclosed volume (sf_sim_step.c, tri_pressure): with
      * the triangles a closed surface (every spring an edge of two triangles, run in
      * opposite directions), [SF__WORK_CHUNKS(nt)] each chunk's sum of the triangles'
      * x_0 . n (3 times its tetrahedron's volume from the origin) at the last force
-     * evaluation, else NULL; whether this evaluation uses it, the weight of the step's
-     * two ends (how many of them were loaded). */
+     * evaluation, else NULL; whether this evaluation uses it, whether the unloaded
+     * triangles take their swept volumes back (mode intact, pressure_work_mode), the
+     * weight of the step's two ends (how many of them were loaded). */
     double *vol_c;
-    int press_vol;
+    int press_vol, press_mixed;
     double press_ends;
-    double *whead;       /* [nblocks][SF__WORK_CHUNK] each block's terms before its first
-                            chunk start (that chunk's sum goes on from the block before) */
+    double *whead;       /* [nblocks][SF__WORK_CHUNK][2] each block's terms w, x before its
+                            first chunk start (that chunk's sums go on from the block
+                            before) */
     uint8_t *sp_on;    /* [ne] internal order: k > 0 (unbroken), NULL without pressure: the
                           pressure test of a triangle reads 1 byte per spring, not a record */
     /* hinges: edge (a, b), wings c (triangle a b c) and d (triangle b a d) */
@@ -375,11 +378,13 @@ int sf__sim_have_avx2(void);
  * added to f for the lanes whose bit is set in `on` (in lane order), or with f NULL
  * stored for every lane as rows fv[3 e .. 3 e + 2] (12 doubles); w[e] =
  * (P0 (sw / 18) / 2) ends[e], its swept-volume work from xprev to x weighted by the
- * ends it was loaded at (0.0 where ends[e] = 0; with s->press_vol x_0 . n where loaded
- * now or at an end, sf_sim_step.c tri_pressure): the operations of the scalar
- * tri_pressure and its force update (sf_sim_step.c) in each lane, bitwise. */
+ * ends it was loaded at (0.0 where ends[e] = 0; with s->press_vol x_0 . n), x[e] = 0
+ * (with s->press_mixed -(2 - ends[e]) sw / 12 where not on; sf_sim_step.c
+ * tri_pressure): the operations of the scalar tri_pressure and its force update
+ * (sf_sim_step.c) in each lane, bitwise. */
 void sf__sim_pressure4_avx2(const sf_sim_t *s, const uint32_t t[4], unsigned on,
-                            const double ends[4], double *f, double *fv, double w[4]);
+                            const double ends[4], double *f, double *fv, double w[4],
+                            double x[4]);
 /* The blocks' node bounds bnd[0 .. nblocks] (0 = bnd[0] < bnd[1] < .. < bnd[nblocks] =
  * n) and their incoming springs; SF_ENOMEM leaves the old partition. Only between
  * steps: no deferred drift may be pending (one_step). */

@@ -112,11 +112,27 @@ AVX2 void store_rows(double *fv, __m256d X, __m256d Y, __m256d Z)
     _mm_store_sd(fv + 11, _mm256_extractf128_pd(r3, 1));
 }
 
+/* swept_sum of sf_sim_step.c in each lane: 18 times the volume each triangle swept
+ * moving linearly from xprev to x */
+AVX2 __m256d swept_sum4(const sf_sim_t *s, const uint32_t t[4], v3 x0, v3 x1, v3 x2, v3 n1)
+{
+    v3 p0, p1, p2;
+    vertex4(s->xprev, s->tri, t, 0, &p0.x, &p0.y, &p0.z);
+    vertex4(s->xprev, s->tri, t, 1, &p1.x, &p1.y, &p1.z);
+    vertex4(s->xprev, s->tri, t, 2, &p2.x, &p2.y, &p2.z);
+    const v3 n0 = area4(p0, p1, p2), nh = area4(mid4(p0, x0), mid4(p1, x1), mid4(p2, x2));
+    __m256d sw = _mm256_setzero_pd();
+    sw = _mm256_add_pd(sw, swept4(x0.x, x1.x, x2.x, p0.x, p1.x, p2.x, n0.x, nh.x, n1.x));
+    sw = _mm256_add_pd(sw, swept4(x0.y, x1.y, x2.y, p0.y, p1.y, p2.y, n0.y, nh.y, n1.y));
+    return _mm256_add_pd(sw, swept4(x0.z, x1.z, x2.z, p0.z, p1.z, p2.z, n0.z, nh.z, n1.z));
+}
+
 __attribute__((target("avx2"))) void sf__sim_pressure4_avx2(const sf_sim_t *s, const uint32_t t[4],
                                                              unsigned on, const double ends[4],
-                                                             double *f, double *fv, double w[4])
+                                                             double *f, double *fv, double w[4],
+                                                             double x[4])
 {
-    v3 x0, x1, x2, p0, p1, p2;
+    v3 x0, x1, x2;
     vertex4(s->x, s->tri, t, 0, &x0.x, &x0.y, &x0.z);
     vertex4(s->x, s->tri, t, 1, &x1.x, &x1.y, &x1.z);
     vertex4(s->x, s->tri, t, 2, &x2.x, &x2.y, &x2.z);
@@ -128,25 +144,24 @@ __attribute__((target("avx2"))) void sf__sim_pressure4_avx2(const sf_sim_t *s, c
     if (f) scatter4(f, s->tri, t, on, fx, fy, fz);
     else store_rows(fv, fx, fy, fz);
     const __m256d e = _mm256_loadu_pd(ends);
-    const __m256d loaded = _mm256_cmp_pd(e, _mm256_setzero_pd(), _CMP_NEQ_OQ);
-    if (s->press_vol) { /* x_0 . n of the lanes loaded now or at either end */
+    _mm256_storeu_pd(x, _mm256_setzero_pd());
+    if (s->press_vol) { /* x_0 . n of every lane */
+        _mm256_storeu_pd(w, _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(x0.x, n1.x),
+                                                        _mm256_mul_pd(x0.y, n1.y)),
+                                          _mm256_mul_pd(x0.z, n1.z)));
+        if (!s->press_mixed || on == 0xf) return;
+        /* the lanes not on: -(2 - ends) sw / 12 */
         const __m256i bit = _mm256_set_epi64x(8, 4, 2, 1);
         const __m256d now = _mm256_castsi256_pd(_mm256_cmpeq_epi64(
             _mm256_and_si256(_mm256_set1_epi64x((long long)on), bit), bit));
-        const __m256d xn = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(x0.x, n1.x),
-                                                       _mm256_mul_pd(x0.y, n1.y)),
-                                         _mm256_mul_pd(x0.z, n1.z));
-        _mm256_storeu_pd(w, _mm256_and_pd(_mm256_or_pd(loaded, now), xn));
+        const __m256d sw = swept_sum4(s, t, x0, x1, x2, n1);
+        const __m256d back = _mm256_mul_pd(_mm256_sub_pd(_mm256_set1_pd(2.0), e),
+                                           _mm256_div_pd(sw, _mm256_set1_pd(12.0)));
+        _mm256_storeu_pd(x, _mm256_andnot_pd(now, _mm256_xor_pd(back, _mm256_set1_pd(-0.0))));
         return;
     }
-    vertex4(s->xprev, s->tri, t, 0, &p0.x, &p0.y, &p0.z);
-    vertex4(s->xprev, s->tri, t, 1, &p1.x, &p1.y, &p1.z);
-    vertex4(s->xprev, s->tri, t, 2, &p2.x, &p2.y, &p2.z);
-    const v3 n0 = area4(p0, p1, p2), nh = area4(mid4(p0, x0), mid4(p1, x1), mid4(p2, x2));
-    __m256d sw = _mm256_setzero_pd();
-    sw = _mm256_add_pd(sw, swept4(x0.x, x1.x, x2.x, p0.x, p1.x, p2.x, n0.x, nh.x, n1.x));
-    sw = _mm256_add_pd(sw, swept4(x0.y, x1.y, x2.y, p0.y, p1.y, p2.y, n0.y, nh.y, n1.y));
-    sw = _mm256_add_pd(sw, swept4(x0.z, x1.z, x2.z, p0.z, p1.z, p2.z, n0.z, nh.z, n1.z));
+    const __m256d loaded = _mm256_cmp_pd(e, _mm256_setzero_pd(), _CMP_NEQ_OQ);
+    const __m256d sw = swept_sum4(s, t, x0, x1, x2, n1);
     const __m256d a = _mm256_mul_pd(_mm256_mul_pd(P, _mm256_div_pd(sw, _mm256_set1_pd(18.0))),
                                     _mm256_set1_pd(0.5));
     _mm256_storeu_pd(w, _mm256_and_pd(loaded, _mm256_mul_pd(a, e)));
@@ -155,9 +170,10 @@ __attribute__((target("avx2"))) void sf__sim_pressure4_avx2(const sf_sim_t *s, c
 #else /* the scalar loop only (s->simd is 0) */
 
 void sf__sim_pressure4_avx2(const sf_sim_t *s, const uint32_t t[4], unsigned on,
-                            const double ends[4], double *f, double *fv, double w[4])
+                            const double ends[4], double *f, double *fv, double w[4],
+                            double x[4])
 {
-    (void)s; (void)t; (void)on; (void)ends; (void)f; (void)fv; (void)w;
+    (void)s; (void)t; (void)on; (void)ends; (void)f; (void)fv; (void)w; (void)x;
 }
 
 #endif

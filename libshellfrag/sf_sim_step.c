@@ -249,51 +249,68 @@ ALWAYS_INLINE int tri_flags(sf_sim_t *s, uint32_t t, int advanced, int *ends)
     return on;
 }
 
+/* Triangle t's swept-volume sum sw (18 times the volume it swept moving linearly from
+ * xprev to x; x0, x1, x2 its vertices at x, n1 its area vector there). */
+ALWAYS_INLINE double swept_sum(const sf_sim_t *s, uint32_t t, const double *x0,
+                               const double *x1, const double *x2, const double n1[3])
+{
+    const double *restrict xp = s->xprev;
+    const uint32_t *v = s->tri + 3 * t;
+    const double *p0 = SF_X4(xp, v[0]), *p1 = SF_X4(xp, v[1]), *p2 = SF_X4(xp, v[2]);
+    double n0[3], nh[3], mid[3][3], sw = 0;
+    for (int d = 0; d < 3; d++) {
+        mid[0][d] = 0.5 * (p0[d] + x0[d]);
+        mid[1][d] = 0.5 * (p1[d] + x1[d]);
+        mid[2][d] = 0.5 * (p2[d] + x2[d]);
+    }
+    area_vector(p0, p1, p2, n0);
+    area_vector(mid[0], mid[1], mid[2], nh);
+    for (int d = 0; d < 3; d++) {
+        const double moved = (x0[d] - p0[d]) + (x1[d] - p1[d]) + (x2[d] - p2[d]);
+        sw += moved * (n0[d] + 4.0 * nh[d] + n1[d]);
+    }
+    return sw; /* centroid move (/3) times the Simpson mean area (/6) */
+}
+
 /* The pressure of triangle t: sets its on flag, returns it; fv = P0 n / 3 (the force on
  * each vertex) where on, *w its term of the pressure work (0 where it was and is
- * unloaded: adds nothing, as the work's sum is never -0). When the nodes moved from
- * xprev, the work is exactly P0 * (volume swept by each loaded triangle moving
- * linearly): the area vector is quadratic along the path (Simpson is exact) and the
- * centroid moves straight (by the sum of the vertex moves / 3), so on a closed surface
- * the sum is exactly P0 * (V(t+dt) - V(t)). Divisions are few on purpose: at about 5
- * cycles each they were most of a pressure step (21 per triangle; now 4). The AVX2
- * version (sf_sim_pressure_avx2.c, tri_pressure4) does these operations in each lane.
- * So when the triangles are a closed surface loaded alike at both ends of the step
- * (press_vol: pressure_work_mode), *w is instead x_0 . n, three times the volume of
- * the tetrahedron (origin, x_0, x_1, x_2), whose sum over the surface is 3 V: the work
- * is P0 (V(t+dt) - V(t)) from the chunks' sums now and at the last evaluation (work_of),
- * a dot product a triangle instead of two more area vectors and the midpoints (the
- * larger half of the pressure kernel). */
-ALWAYS_INLINE int tri_pressure(sf_sim_t *s, uint32_t t, int advanced, double fv[3], double *w)
+ * unloaded: adds nothing, as the work's sum is never -0), *x a second term (below; else
+ * 0). When the nodes moved from xprev, the work is exactly P0 * (volume swept by each
+ * loaded triangle moving linearly): the area vector is quadratic along the path
+ * (Simpson is exact) and the centroid moves straight (by the sum of the vertex moves /
+ * 3), so on a closed surface the sum is exactly P0 * (V(t+dt) - V(t)). Divisions are few
+ * on purpose: at about 5 cycles each they were most of a pressure step (21 per
+ * triangle; now 4). The AVX2 version (sf_sim_pressure_avx2.c, tri_pressure4) does these
+ * operations in each lane.
+ * So when the triangles are a closed surface (press_vol: pressure_work_mode), *w is
+ * instead x_0 . n, three times the volume of the tetrahedron (origin, x_0, x_1, x_2),
+ * whose sum over the surface is 3 V: the work is P0 (V(t+dt) - V(t)) from the chunks'
+ * sums now and at the last evaluation (work_of), a dot product a triangle instead of two
+ * more area vectors and the midpoints (the larger half of the pressure kernel). That is
+ * the work when all triangles are loaded alike at both ends of the step; in mode intact
+ * after the first breaks (press_mixed) the triangles unloaded now take theirs back: the
+ * work is P0 (dV - sum of (1 - ends / 2) S) over them (S: the volume it swept, ends: at
+ * how many of the step's ends it was loaded), so *x = -(2 - ends) sw / 12 of each (in
+ * the units of x_0 . n: work_of's P0 / 3). While few are unloaded (pressure_work_mode)
+ * that costs less than a swept volume for every loaded one. */
+ALWAYS_INLINE int tri_pressure(sf_sim_t *s, uint32_t t, int advanced, double fv[3], double *w,
+                               double *x)
 {
     const double P = s->opt.p0;
-    const double *restrict x = s->x, *restrict xp = s->xprev;
     const uint32_t *v = s->tri + 3 * t;
     int ends;
     const int on = tri_flags(s, t, advanced, &ends);
-    *w = 0.0;
-    if (!on && !ends) return 0;
-    const double *x0 = SF_X4(x, v[0]), *x1 = SF_X4(x, v[1]), *x2 = SF_X4(x, v[2]);
+    *w = *x = 0.0;
+    if (!on && !ends && !s->press_vol) return 0; /* press_vol: the volume of all */
+    const double *x0 = SF_X4(s->x, v[0]), *x1 = SF_X4(s->x, v[1]), *x2 = SF_X4(s->x, v[2]);
     double n1[3];
     area_vector(x0, x1, x2, n1);
     if (s->press_vol) {
         *w = (x0[0] * n1[0] + x0[1] * n1[1]) + x0[2] * n1[2]; /* 3 V_t: press_work */
+        if (s->press_mixed && !on)
+            *x = -((double)(2 - ends) * (swept_sum(s, t, x0, x1, x2, n1) / 12.0));
     } else if (ends) {
-        const double *p0 = SF_X4(xp, v[0]), *p1 = SF_X4(xp, v[1]), *p2 = SF_X4(xp, v[2]);
-        double n0[3], nh[3], mid[3][3], sw = 0;
-        for (int d = 0; d < 3; d++) {
-            mid[0][d] = 0.5 * (p0[d] + x0[d]);
-            mid[1][d] = 0.5 * (p1[d] + x1[d]);
-            mid[2][d] = 0.5 * (p2[d] + x2[d]);
-        }
-        area_vector(p0, p1, p2, n0);
-        area_vector(mid[0], mid[1], mid[2], nh);
-        for (int d = 0; d < 3; d++) {
-            const double moved = (x0[d] - p0[d]) + (x1[d] - p1[d]) + (x2[d] - p2[d]);
-            sw += moved * (n0[d] + 4.0 * nh[d] + n1[d]);
-        }
-        /* centroid move (/3) times the Simpson mean area (/6) */
-        *w = P * (sw / 18.0) * 0.5 * (double)ends;
+        *w = P * (swept_sum(s, t, x0, x1, x2, n1) / 18.0) * 0.5 * (double)ends;
     }
     if (on)
         for (int d = 0; d < 3; d++) fv[d] = P * n1[d] / 3.0; /* a third to each vertex */
@@ -301,10 +318,11 @@ ALWAYS_INLINE int tri_pressure(sf_sim_t *s, uint32_t t, int advanced, double fv[
 }
 
 /* tri_pressure of the triangles t[0..3], the geometry four at a time (AVX2: only when
- * s->simd): w[e] of t[e], and the forces of the loaded ones added to f (pressure_scatter)
- * or, with f NULL, all four as rows of fv[0 .. 11] (pressure_tris, for split_tri_force). */
+ * s->simd): w[e], x[e] of t[e], and the forces of the loaded ones added to f
+ * (pressure_scatter) or, with f NULL, all four as rows of fv[0 .. 11] (pressure_tris, for
+ * split_tri_force). */
 static void tri_pressure4(sf_sim_t *s, const uint32_t t[4], int advanced, double *f,
-                          double *fv, double w[4])
+                          double *fv, double w[4], double x[4])
 {
     unsigned on = 0;
     double ends[4];
@@ -313,7 +331,7 @@ static void tri_pressure4(sf_sim_t *s, const uint32_t t[4], int advanced, double
         on |= (unsigned)tri_flags(s, t[e], advanced, &k) << e;
         ends[e] = (double)k;
     }
-    sf__sim_pressure4_avx2(s, t, on, ends, f, fv, w);
+    sf__sim_pressure4_avx2(s, t, on, ends, f, fv, w, x);
 }
 
 /* The force fv of triangle t on each of its vertices. */
@@ -327,16 +345,18 @@ static void add_tri_force(sf_sim_t *s, uint32_t t, const double fv[3])
     }
 }
 
-/* Chunk c's sum of work terms into the step's sum: as it is (swept volumes), or its
- * change since the last evaluation (press_vol: x_0 . n), which it replaces. */
-static inline void add_chunk(sf_sim_t *s, double *work, uint32_t c, double chunk)
+/* Chunk c's sums of the work terms w and x into the step's sum: w as it is (swept
+ * volumes), or its change since the last evaluation (press_vol: x_0 . n), which it
+ * replaces; then x (press_mixed; else 0, which changes no sum: the work is never -0). */
+static inline void add_chunk(sf_sim_t *s, double *work, uint32_t c, const double chunk[2])
 {
     if (s->press_vol) {
-        *work += chunk - s->vol_c[c];
-        s->vol_c[c] = chunk;
+        *work += chunk[0] - s->vol_c[c];
+        s->vol_c[c] = chunk[0];
     } else {
-        *work += chunk;
+        *work += chunk[0];
     }
+    *work += chunk[1];
 }
 
 /* The step's pressure work from the chunks' sum (press_vol: 3 dV, weighted by the
@@ -346,14 +366,17 @@ static double work_of(const sf_sim_t *s, double work)
     return s->press_vol ? s->opt.p0 * (work / 3.0) * (0.5 * s->press_ends) : work;
 }
 
-/* Triangle t's work term w into the step's sum as SF__WORK_CHUNK defines it: *chunk
- * sums a chunk's terms, which go into *work at the chunk's end (add_chunk). */
-static inline void add_work(sf_sim_t *s, double *work, double *chunk, uint32_t t, double w)
+/* Triangle t's work terms w, x into the step's sum as SF__WORK_CHUNK defines it: chunk
+ * sums a chunk's terms (each kind apart), which go into *work at the chunk's end
+ * (add_chunk). */
+static inline void add_work(sf_sim_t *s, double *work, double chunk[2], uint32_t t, double w,
+                            double x)
 {
-    *chunk += w;
+    chunk[0] += w;
+    chunk[1] += x;
     if ((t + 1) % SF__WORK_CHUNK == 0 || t + 1 == s->nt) {
-        add_chunk(s, work, t / SF__WORK_CHUNK, *chunk);
-        *chunk = 0;
+        add_chunk(s, work, t / SF__WORK_CHUNK, chunk);
+        chunk[0] = chunk[1] = 0;
     }
 }
 
@@ -361,18 +384,18 @@ static inline void add_work(sf_sim_t *s, double *work, double *chunk, uint32_t t
  * its vertices (f_n gets its triangles' forces in triangle order). */
 static void pressure_scatter(sf_sim_t *s, int advanced)
 {
-    double work = 0, chunk = 0, w, fv[3] = {0};
+    double work = 0, chunk[2] = {0, 0}, w, x, fv[3] = {0};
     uint32_t t = 0;
     if (s->simd)
         for (; t + 4 <= s->nt; t += 4) {
             const uint32_t ids[4] = {t, t + 1, t + 2, t + 3};
-            double w4[4];
-            tri_pressure4(s, ids, advanced, s->f, NULL, w4);
-            for (uint32_t e = 0; e < 4; e++) add_work(s, &work, &chunk, t + e, w4[e]);
+            double w4[4], x4[4];
+            tri_pressure4(s, ids, advanced, s->f, NULL, w4, x4);
+            for (uint32_t e = 0; e < 4; e++) add_work(s, &work, chunk, t + e, w4[e], x4[e]);
         }
     for (; t < s->nt; t++) {
-        const int on = tri_pressure(s, t, advanced, fv, &w);
-        add_work(s, &work, &chunk, t, w);
+        const int on = tri_pressure(s, t, advanced, fv, &w, &x);
+        add_work(s, &work, chunk, t, w, x);
         if (on) add_tri_force(s, t, fv);
     }
     s->w_press += work_of(s, work);
@@ -392,20 +415,23 @@ static uint32_t work_head_end(const sf__block *B)
     return first < B->t_hi ? first : B->t_hi;
 }
 
-/* Block B's work term w of triangle t into the chunk sums as add_work groups them: the
- * terms before its first chunk start into *head, the others summed by chunk into tri_wc
- * (a chunk that goes on into the next block left with the sum so far). */
+/* Block B's work terms w, x of triangle t into the chunk sums as add_work groups them:
+ * the terms before its first chunk start into head, the others summed by chunk into
+ * tri_wc (a chunk that goes on into the next block left with the sums so far). */
 static inline void add_block_work(sf_sim_t *s, const sf__block *B, uint32_t head_end,
-                                  double *head, double *chunk, uint32_t t, double w)
+                                  double *head, double chunk[2], uint32_t t, double w, double x)
 {
     if (t < head_end) {
-        head[t - B->t_lo] = w;
+        head[2 * (t - B->t_lo)] = w;
+        head[2 * (t - B->t_lo) + 1] = x;
         return;
     }
-    *chunk += w;
+    chunk[0] += w;
+    chunk[1] += x;
     if ((t + 1) % SF__WORK_CHUNK == 0 || t + 1 == B->t_hi) {
-        s->tri_wc[t / SF__WORK_CHUNK] = *chunk;
-        *chunk = 0;
+        s->tri_wc[2 * (t / SF__WORK_CHUNK)] = chunk[0];
+        s->tri_wc[2 * (t / SF__WORK_CHUNK) + 1] = chunk[1];
+        chunk[0] = chunk[1] = 0;
     }
 }
 
@@ -431,26 +457,26 @@ static void split_tri_force(sf_sim_t *s, uint32_t t, const double fv[3], uint32_
 static void pressure_tris(sf_sim_t *s, const sf__block *B)
 {
     const uint32_t head_end = work_head_end(B);
-    double *head = s->whead + (size_t)(B - s->blk) * SF__WORK_CHUNK, chunk = 0, w;
-    double fv[12], w4[4];
+    double *head = s->whead + (size_t)(B - s->blk) * 2 * SF__WORK_CHUNK;
+    double chunk[2] = {0, 0}, w, x, fv[12], w4[4], x4[4];
     uint32_t t = B->t_lo, p = B->bt_lo;
     if (s->simd)
         for (; t + 4 <= B->t_hi; t += 4) {
             const uint32_t ids[4] = {t, t + 1, t + 2, t + 3};
             if (p < B->bt_hi && s->pb.tri[p] < t + 4) { /* a boundary triangle among them */
-                tri_pressure4(s, ids, 1, NULL, fv, w4);
+                tri_pressure4(s, ids, 1, NULL, fv, w4, x4);
                 for (uint32_t e = 0; e < 4; e++)
                     split_tri_force(s, t + e, fv + 3 * e, &p, B->bt_hi);
             } else {
-                tri_pressure4(s, ids, 1, s->f, NULL, w4);
+                tri_pressure4(s, ids, 1, s->f, NULL, w4, x4);
             }
             for (uint32_t e = 0; e < 4; e++)
-                add_block_work(s, B, head_end, head, &chunk, t + e, w4[e]);
+                add_block_work(s, B, head_end, head, chunk, t + e, w4[e], x4[e]);
         }
     for (; t < B->t_hi; t++) {
-        tri_pressure(s, t, 1, fv, &w);
+        tri_pressure(s, t, 1, fv, &w, &x);
         split_tri_force(s, t, fv, &p, B->bt_hi);
-        add_block_work(s, B, head_end, head, &chunk, t, w);
+        add_block_work(s, B, head_end, head, chunk, t, w, x);
     }
 }
 
@@ -475,12 +501,15 @@ static void pressure_boundary(sf_sim_t *s)
     }
     for (int b = 1; b < s->nblocks; b++) { /* in block order: the terms in triangle order */
         const sf__block *B = s->blk + b;
-        const double *head = s->whead + (size_t)b * SF__WORK_CHUNK;
-        for (uint32_t t = B->t_lo; t < work_head_end(B); t++)
-            s->tri_wc[t / SF__WORK_CHUNK] += head[t - B->t_lo];
+        const double *head = s->whead + (size_t)b * 2 * SF__WORK_CHUNK;
+        for (uint32_t t = B->t_lo; t < work_head_end(B); t++) {
+            s->tri_wc[2 * (t / SF__WORK_CHUNK)] += head[2 * (t - B->t_lo)];
+            s->tri_wc[2 * (t / SF__WORK_CHUNK) + 1] += head[2 * (t - B->t_lo) + 1];
+        }
     }
     double work = 0; /* add_work's sum */
-    for (uint32_t c = 0; c < SF__WORK_CHUNKS(s->nt); c++) add_chunk(s, &work, c, s->tri_wc[c]);
+    for (uint32_t c = 0; c < SF__WORK_CHUNKS(s->nt); c++)
+        add_chunk(s, &work, c, s->tri_wc + 2 * (size_t)c);
     s->w_press += work_of(s, work);
 }
 
@@ -659,17 +688,25 @@ void sf__sim_volume_sums(sf_sim_t *s)
 
 /* Whether this force evaluation's pressure work comes from the enclosed volume
  * (tri_pressure), set before it: the triangles a closed surface (vol_c), all loaded
- * alike at both ends of the step (all: always; intact: while no spring is broken, as
- * every spring is an edge; pulse: all on or off together), and loaded at one of them at
- * least or, with no step to book, now (the last evaluation's sums are then those of
- * xprev: an evaluation not of this kind happens only once the loads differ or stop for
- * good). */
+ * alike at both ends of the step (all: always; pulse: all on or off together) or, in
+ * mode intact, as long as at most half of them can be unloaded (two per broken spring;
+ * press_mixed: each unloaded one costs a swept volume, each loaded one saves one), and
+ * loaded at one of them at least or, with no step to book, now (the last evaluation's
+ * sums are then those of xprev: an evaluation not of this kind happens only once the
+ * loads differ or stop for good, as springs do not heal).
+ * Measured (23,000 nodes, P0 = 0.05 and 0.1, intact, one thread, in one process taking
+ * turns): from the first break on 8-24% faster than the swept volumes up to this bound
+ * (the AVX2 triangles compute four at a time, so a group costs a swept volume if any
+ * of its four needs one, either way), and 2-6% still at 20,000 broken springs of
+ * 69,000; the bound keeps the scalar loop (no AVX2) from paying more. */
 static void pressure_work_mode(sf_sim_t *s, int advanced)
 {
     const int mode = s->opt.pressure_mode, pulse = mode == SF_PRESSURE_PULSE;
     const int on = !pulse || s->t < s->opt.pulse_duration, was_on = !pulse || s->tri_on[0];
-    s->press_vol = s->vol_c && (mode != SF_PRESSURE_INTACT || s->n_broken == 0) &&
+    const int intact = mode == SF_PRESSURE_INTACT;
+    s->press_vol = s->vol_c && (!intact || 4 * (uint64_t)s->n_broken <= s->nt) &&
                    (on || (was_on && advanced));
+    s->press_mixed = s->press_vol && intact && advanced;
     s->press_ends = advanced ? on + was_on : 0;
 }
 

@@ -405,6 +405,60 @@ START_TEST(pressure_work_from_volume)
 }
 END_TEST
 
+/* In mode intact after the first breaks, while few triangles are unloaded, the work is
+ * the volume's change less what the unloaded triangles swept (press_mixed): it agrees
+ * with the swept volumes of the loaded ones (the same run with vol_c removed) to
+ * rounding at every call, through the first few hundred breaks and on into the swept
+ * volumes; the trajectories are the same bits. One and two threads. */
+START_TEST(pressure_work_intact_after_breaks)
+{
+    sf_mesh_t *m = mesh_n(2000, 67);
+    sf_sim_options o;
+    ck_assert_int_eq(SF_SIM_OPTIONS_DEFAULT(&o), SF_OK);
+    o.pressure_mode = SF_PRESSURE_INTACT;
+    o.p0 = 0.1;
+    o.zeta = 0.0;
+    o.threads = 1 + _i;
+    sf_sim_t *a = NULL, *b = NULL;
+    ck_assert_int_eq(sf_sim_create(&a, m, &o), SF_OK);
+    ck_assert_int_eq(sf_sim_create(&b, m, &o), SF_OK);
+    free(b->vol_c);
+    b->vol_c = NULL;
+    int mixed_calls = 0;
+    size_t most_mixed = 0;
+    while (4 * sf_sim_n_broken(a) <= 2 * (size_t)a->nt) {
+        const size_t before = sf_sim_n_broken(a);
+        ck_assert_int_eq(sf_sim_step(a, 4), SF_OK);
+        ck_assert_int_eq(sf_sim_step(b, 4), SF_OK);
+        sf_sim_energy ea = {.struct_size = sizeof ea}, eb = {.struct_size = sizeof eb};
+        ck_assert_int_eq(sf_sim_get_energy(a, &ea), SF_OK);
+        ck_assert_int_eq(sf_sim_get_energy(b, &eb), SF_OK);
+        ck_assert_double_eq_tol(ea.pressure_work, eb.pressure_work, 1e-11 * eb.pressure_work);
+        ck_assert(memcmp(sf_sim_positions(a, NULL), sf_sim_positions(b, NULL), 24 * a->n) == 0);
+        if (a->press_mixed && sf_sim_n_broken(a) > 0) {
+            mixed_calls++;
+            most_mixed = sf_sim_n_broken(a);
+            if (mixed_calls == 2) { /* an evaluation with no step: the volume of all */
+                double *x = malloc(24 * (size_t)a->n);
+                ck_assert_ptr_nonnull(x);
+                memcpy(x, sf_sim_positions(a, NULL), 24 * (size_t)a->n);
+                ck_assert_int_eq(sf_sim_set_positions(a, x, a->n), SF_OK);
+                ck_assert_int_eq(sf_sim_set_positions(b, x, b->n), SF_OK);
+                free(x);
+            }
+        }
+        /* the last step's rule, with its count between these two */
+        if (4 * sf_sim_n_broken(a) <= a->nt) ck_assert(a->press_vol);
+        if (4 * before > a->nt) ck_assert(!a->press_vol);
+    }
+    ck_assert_int_ge(mixed_calls, 3);
+    ck_assert_uint_ge(most_mixed, 400); /* of the 999 the rule allows */
+    sf_sim_free(a);
+    sf_sim_free(b);
+    sf_mesh_free(m);
+}
+END_TEST
+
 /* The volume form of the pressure work needs a closed oriented surface: a tetrahedron's
  * four outward faces are one (the work then P0 (V - V0), and the swept volumes' sum to
  * rounding), three of them are not, nor are four faces with one turned inward (both:
@@ -888,6 +942,7 @@ int main(void)
     tcase_add_loop_test(c, any_partition_same_bits, 0, 4);
     tcase_add_loop_test(c, pressure_triangles_by_block, 0, 6);
     tcase_add_loop_test(c, pressure_work_from_volume, 0, 6);
+    tcase_add_loop_test(c, pressure_work_intact_after_breaks, 0, 2);
     tcase_add_test(c, pressure_volume_needs_closed_surface);
     tcase_add_test(c, balance_follows_speeds);
     tcase_add_test(c, balance_windows_grow);

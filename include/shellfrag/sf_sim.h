@@ -307,9 +307,10 @@ typedef struct sf_sim_energy {
     double elastic;        /**< intact springs, k (l - l0)^2 / 2 */
     double hinge;          /**< intact hinges, k_e (theta - theta0)^2 / 2 */
     double wall;           /**< penalty energy of the wall contact */
-    double pressure_work;  /**< work done by the pressure, P0 times the swept volume
-                                (on a closed surface loaded alike at both ends of a step,
-                                the change of the enclosed volume: the same to rounding) */
+    double pressure_work;  /**< work done by the pressure, P0 times the volume the
+                                loaded triangles swept (on a closed surface computed from
+                                the change of the enclosed volume, less what the unloaded
+                                ones swept: the same to rounding) */
     double damped;         /**< energy dissipated by dashpots and viscous damping */
     double broken;         /**< elastic energy carried away by broken springs and hinges */
     double input;          /**< kinetic + elastic energy at the start, plus setter changes */
