@@ -325,11 +325,18 @@ static void tri_pressure4(sf_sim_t *s, const uint32_t t[4], int advanced, double
                           double *fv, double w[4], double x[4])
 {
     unsigned on = 0;
+    int any = 0; /* loaded now or at an end */
     double ends[4];
     for (int e = 0; e < 4; e++) {
         int k;
         on |= (unsigned)tri_flags(s, t[e], advanced, &k) << e;
         ends[e] = (double)k;
+        any |= k;
+    }
+    if (!on && !any && !s->press_vol) { /* no force, no work: tri_pressure's early out */
+        for (int e = 0; e < 4; e++) w[e] = x[e] = 0.0;
+        if (fv) memset(fv, 0, sizeof(double) * 12);
+        return;
     }
     sf__sim_pressure4_avx2(s, t, on, ends, f, fv, w, x);
 }
