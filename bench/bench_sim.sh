@@ -107,24 +107,25 @@ done
 echo "two threads against one, interleaved in one process, N = 23000, undamped (40 turns of 100 steps):"
 $B/bench/sim_threads 23000 100 40 0.005 | sed 's/^/  /'
 # The model's defaults (dashpots zeta = 0.5) and pressure loading, ours only (LAMMPS has
-# neither in this form): what a study's runs cost.
+# neither in this form): what a study's runs cost. The last is a fragmenting pressure run
+# (the default mode intact; its springs start breaking after ~1000 steps).
 echo "ours with the model defaults, N = 23000 (1 thread: best core, best of 2; 2 threads: best of 2):"
-for c in "impact --v0 0.005" "pressure --p0 0.003"; do
+for c in "impact --v0 0.005 1000" "pressure --p0 0.003 1000" "pressure --p0 0.05 2000"; do
     set -- $c
     best=1e9
     for r in 1 2; do for k in 0 1; do
-        $PIN $k $B/bin/sf-$1 --nodes 23000 --seed 1 $2 $3 --steps 1000 --threads 1 --progress 100000 2>/dev/null > "$T/d"
+        $PIN $k $B/bin/sf-$1 --nodes 23000 --seed 1 $2 $3 --steps $4 --threads 1 --progress 100000 2>/dev/null > "$T/d"
         best=$(awk -v a=$best -v b=$(field "$T/d" ns_per_spring_step) 'BEGIN{print (b < a) ? b : a}')
     done; done
-    mem1=$(field "$T/d" mem_bytes_per_node)
+    mem1=$(field "$T/d" mem_bytes_per_node); broken=$(field "$T/d" broken)
     best2=1e9
     for r in 1 2; do
-        OMP_PROC_BIND=true $B/bin/sf-$1 --nodes 23000 --seed 1 $2 $3 --steps 1000 --threads 2 --progress 100000 2>/dev/null > "$T/d"
+        OMP_PROC_BIND=true $B/bin/sf-$1 --nodes 23000 --seed 1 $2 $3 --steps $4 --threads 2 --progress 100000 2>/dev/null > "$T/d"
         best2=$(awk -v a=$best2 -v b=$(field "$T/d" ns_per_spring_step) 'BEGIN{print (b < a) ? b : a}')
     done
     mem2=$(field "$T/d" mem_bytes_per_node)
-    printf "  %-9s %s %s: %.3g ns per spring per step, 2 threads %.3g (%.2fx); %.0f B/node, 2 threads %.0f\n" \
-        "$1" "$2" "$3" "$best" "$best2" \
+    printf "  %-9s %s %s, %s steps (%s broken): %.3g ns per spring per step, 2 threads %.3g (%.2fx); %.0f B/node, 2 threads %.0f\n" \
+        "$1" "$2" "$3" "$4" "$broken" "$best" "$best2" \
         "$(awk -v a=$best -v b=$best2 'BEGIN{print a / b}')" "$mem1" "$mem2"
 done
 echo "ns = nanoseconds per initial spring per step; broken = ours/LAMMPS after the run (1 thread);"

@@ -135,7 +135,7 @@ size_t sf_sim_memory_bytes(const sf_sim_t *s)
     b += (size_t)s->gcap * (32 * (3 + 1) + 8) + s->cap_in_g * 4; /* ghosts, staging in x; f */
     if (s->fd) b += (size_t)s->gcap * 32;
     if (s->vgh) b += (size_t)s->gcap * 72;
-    if (s->xprev) b += n * 32 + e; /* and sp_on */
+    if (s->sp_on) b += e;
     if (s->tri_wc) /* tri_wc, whead, the boundary tables */
         b += 2 * (SF__WORK_CHUNKS(t) + (size_t)s->nthreads * SF__WORK_CHUNK) * 8 +
              sf__sim_pbound_bytes(&s->pb);

@@ -19,7 +19,7 @@ void sf_sim_free(sf_sim_t *s)
         pthread_cond_destroy(&s->team_cv);
         pthread_mutex_destroy(&s->team_mu);
     }
-    void *p[] = {s->node_arena, s->xpub, s->defer, s->fd, s->m, s->x0, s->dloss, s->xprev, s->row, s->sp, s->sg,
+    void *p[] = {s->node_arena, s->xpub, s->defer, s->fd, s->m, s->x0, s->dloss, s->row, s->sp, s->sg,
                  s->k0, s->eps_th, s->c, s->int_of, s->cand, s->broken, s->hinge_of, s->sp_tri,
                  s->tri, s->tri_sp, s->tri_on, s->tri_wc, s->whead, s->vol_c, s->sp_on, s->hv, s->hs, s->hk, s->hth0, s->h_on, s->hcand, s->blk,
                  s->in_sp, s->cross, s->rem, s->ex, s->in_g, s->vgh, s->claim, s->flag, s->log, s->fresh_sp, s->fresh_h, s->out_dir, s->pvd_times, s->pvd_steps};
@@ -407,10 +407,6 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
     }
     if (opt->p0 > 0) {
         if (!nt) { rc = sf__fail(NULL, SF_EINVAL, "p0=%g needs triangles (network has none)", opt->p0); goto fail; }
-        /* [n][4], as x, and as aligned: the AVX2 pressure loads its rows */
-        s->xprev = aligned_alloc(64, (sizeof *s->xprev * 4 * (size_t)n + 63) / 64 * 64);
-        if (!s->xprev) goto nomem;
-        memset(s->xprev, 0, sizeof *s->xprev * 4 * (size_t)n);
         ALLOC(s->sp_on, ne);
         const int closed = closed_surface(s);
         if (closed < 0) goto nomem;

@@ -182,7 +182,7 @@ struct sf_sim {
      * published whenever control returns to the caller (sf__sim_publish). With ghosts x
      * has gcap ghost slots and two staging halves after the n nodes, f the ghost slots
      * (sf_sim_ghost.c). */
-    double *x, *xn, *xpub, *v, *f, *m, *inv_m, *x0, *dloss, *xprev;
+    double *x, *xn, *xpub, *v, *f, *m, *inv_m, *x0, *dloss;
     void *node_arena;  /* the allocation holding x, xn, v, f, inv_m (node_arena()) */
     /* [n] 1: an endpoint of a break candidate of this step, which the force loop must
      * not drift ahead (see one_step) */
@@ -336,7 +336,7 @@ static inline double sf__sim_eps(const sf_sim_t *s, uint32_t q)
     return s->eps_th ? s->eps_th[q] : s->eps_common;
 }
 
-/* Node i's position in the internal [n][4] array y (s->x, s->xn, s->xprev). */
+/* Node i's position in the internal [n][4] array y (s->x, s->xn). */
 #define SF_X4(y, i) ((y) + 4 * (size_t)(i))
 #define SF_X(s, i) SF_X4((s)->x, i)
 
@@ -377,7 +377,7 @@ int sf__sim_have_avx2(void);
  * when s->simd): the force P0 n / 3 of triangle t[e] at x on each of its vertices,
  * added to f for the lanes whose bit is set in `on` (in lane order), or with f NULL
  * stored for every lane as rows fv[3 e .. 3 e + 2] (12 doubles); w[e] =
- * (P0 (sw / 18) / 2) ends[e], its swept-volume work from xprev to x weighted by the
+ * (P0 (sw / 18) / 2) ends[e], its swept-volume work from x - dt v to x weighted by the
  * ends it was loaded at (0.0 where ends[e] = 0; with s->press_vol x_0 . n), x[e] = 0
  * (with s->press_mixed -(2 - ends[e]) sw / 12 where not on; sf_sim_step.c
  * tri_pressure): the operations of the scalar tri_pressure and its force update

@@ -17,7 +17,7 @@
 
 #define AVX2 __attribute__((target("avx2"), always_inline)) static inline
 
-/* Vertex k of the triangles t[0..3] in y ([n][4], 64-byte aligned: x and xprev): x, y,
+/* Vertex k of the triangles t[0..3] in y ([n][4], 64-byte aligned: s->x): x, y,
  * z vectors, lane e = t[e]. */
 AVX2 void vertex4(const double *y, const uint32_t *tri, const uint32_t t[4], int k, __m256d *X,
                   __m256d *Y, __m256d *Z)
@@ -112,14 +112,35 @@ AVX2 void store_rows(double *fv, __m256d X, __m256d Y, __m256d Z)
     _mm_store_sd(fv + 11, _mm256_extractf128_pd(r3, 1));
 }
 
+/* Vertex k's velocity (the [n][3] array v: rows of three, loaded as [x y z 0]) of the
+ * triangles t[0..3] as x, y, z vectors, as vertex4. */
+AVX2 v3 velocity4(const double *v, const uint32_t *tri, const uint32_t t[4], int k)
+{
+    const __m256i xyz = _mm256_set_epi64x(0, -1, -1, -1);
+#define SF_ROW(e) _mm256_maskload_pd(v + 3 * (size_t)tri[3 * (size_t)t[e] + k], xyz)
+    const __m256d r0 = SF_ROW(0), r1 = SF_ROW(1), r2 = SF_ROW(2), r3 = SF_ROW(3);
+#undef SF_ROW
+    const __m256d a = _mm256_unpacklo_pd(r0, r1), b = _mm256_unpackhi_pd(r0, r1);
+    const __m256d c = _mm256_unpacklo_pd(r2, r3), d = _mm256_unpackhi_pd(r2, r3);
+    return (v3){_mm256_permute2f128_pd(a, c, 0x20), _mm256_permute2f128_pd(b, d, 0x20),
+                _mm256_permute2f128_pd(a, c, 0x31)};
+}
+
+/* x - dt v, componentwise: the place before the drift (sf_sim_step.c swept_sum) */
+AVX2 v3 before4(v3 x, v3 v, __m256d dt)
+{
+    return (v3){_mm256_sub_pd(x.x, _mm256_mul_pd(dt, v.x)), _mm256_sub_pd(x.y, _mm256_mul_pd(dt, v.y)),
+                _mm256_sub_pd(x.z, _mm256_mul_pd(dt, v.z))};
+}
+
 /* swept_sum of sf_sim_step.c in each lane: 18 times the volume each triangle swept
- * moving linearly from xprev to x */
+ * moving linearly from its place before the step's drift (x - dt v) to x */
 AVX2 __m256d swept_sum4(const sf_sim_t *s, const uint32_t t[4], v3 x0, v3 x1, v3 x2, v3 n1)
 {
-    v3 p0, p1, p2;
-    vertex4(s->xprev, s->tri, t, 0, &p0.x, &p0.y, &p0.z);
-    vertex4(s->xprev, s->tri, t, 1, &p1.x, &p1.y, &p1.z);
-    vertex4(s->xprev, s->tri, t, 2, &p2.x, &p2.y, &p2.z);
+    const __m256d dt = _mm256_set1_pd(s->dt);
+    const v3 p0 = before4(x0, velocity4(s->v, s->tri, t, 0), dt);
+    const v3 p1 = before4(x1, velocity4(s->v, s->tri, t, 1), dt);
+    const v3 p2 = before4(x2, velocity4(s->v, s->tri, t, 2), dt);
     const v3 n0 = area4(p0, p1, p2), nh = area4(mid4(p0, x0), mid4(p1, x1), mid4(p2, x2));
     __m256d sw = _mm256_setzero_pd();
     sw = _mm256_add_pd(sw, swept4(x0.x, x1.x, x2.x, p0.x, p1.x, p2.x, n0.x, nh.x, n1.x));

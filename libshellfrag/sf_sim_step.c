@@ -250,14 +250,22 @@ ALWAYS_INLINE int tri_flags(sf_sim_t *s, uint32_t t, int advanced, int *ends)
 }
 
 /* Triangle t's swept-volume sum sw (18 times the volume it swept moving linearly from
- * xprev to x; x0, x1, x2 its vertices at x, n1 its area vector there). */
+ * its place before the step's drift to x; x0, x1, x2 its vertices at x, n1 its area
+ * vector there). The place before is x - dt v: the drift was x + dt v with the same v
+ * (block_drift; the second half kick comes after the forces), so it is the place before
+ * to rounding (no copy of the positions: 32 bytes a node and a pass less a step). */
 ALWAYS_INLINE double swept_sum(const sf_sim_t *s, uint32_t t, const double *x0,
                                const double *x1, const double *x2, const double n1[3])
 {
-    const double *restrict xp = s->xprev;
     const uint32_t *v = s->tri + 3 * t;
-    const double *p0 = SF_X4(xp, v[0]), *p1 = SF_X4(xp, v[1]), *p2 = SF_X4(xp, v[2]);
-    double n0[3], nh[3], mid[3][3], sw = 0;
+    const double *v0 = s->v + 3 * (size_t)v[0], *v1 = s->v + 3 * (size_t)v[1];
+    const double *v2 = s->v + 3 * (size_t)v[2], dt = s->dt;
+    double p0[3], p1[3], p2[3], n0[3], nh[3], mid[3][3], sw = 0;
+    for (int d = 0; d < 3; d++) {
+        p0[d] = x0[d] - dt * v0[d];
+        p1[d] = x1[d] - dt * v1[d];
+        p2[d] = x2[d] - dt * v2[d];
+    }
     for (int d = 0; d < 3; d++) {
         mid[0][d] = 0.5 * (p0[d] + x0[d]);
         mid[1][d] = 0.5 * (p1[d] + x1[d]);
@@ -275,7 +283,7 @@ ALWAYS_INLINE double swept_sum(const sf_sim_t *s, uint32_t t, const double *x0,
 /* The pressure of triangle t: sets its on flag, returns it; fv = P0 n / 3 (the force on
  * each vertex) where on, *w its term of the pressure work (0 where it was and is
  * unloaded: adds nothing, as the work's sum is never -0), *x a second term (below; else
- * 0). When the nodes moved from xprev, the work is exactly P0 * (volume swept by each
+ * 0). When the nodes moved (swept_sum), the work is exactly P0 * (volume swept by each
  * loaded triangle moving linearly): the area vector is quadratic along the path
  * (Simpson is exact) and the centroid moves straight (by the sum of the vertex moves /
  * 3), so on a closed surface the sum is exactly P0 * (V(t+dt) - V(t)). Divisions are few
@@ -699,7 +707,7 @@ void sf__sim_volume_sums(sf_sim_t *s)
  * mode intact, as long as at most half of them can be unloaded (two per broken spring;
  * press_mixed: each unloaded one costs a swept volume, each loaded one saves one), and
  * loaded at one of them at least or, with no step to book, now (the last evaluation's
- * sums are then those of xprev: an evaluation not of this kind happens only once the
+ * sums are then those before the step: an evaluation not of this kind happens only once the
  * loads differ or stop for good, as springs do not heal).
  * Measured (23,000 nodes, P0 = 0.05 and 0.1, intact, one thread, in one process taking
  * turns): from the first break on 8-24% faster than the swept volumes up to this bound
@@ -846,7 +854,6 @@ static void block_drift(sf_sim_t *s, int b)
     double *restrict x = s->x, *restrict v = s->v, *restrict f = s->f;
     const double *restrict im = s->inv_m;
     int bad = 0;
-    if (s->xprev) memcpy(SF_X4(s->xprev, B->lo), SF_X4(x, B->lo), sizeof *x * 4 * (B->hi - B->lo));
     if (s->fd) {
         /* the kick (which also books the damping work) is done: drift only */
         damped_kick(s, B);
