@@ -46,9 +46,10 @@ int sf_sim_create(sf_sim_t **out, const sf_mesh_t *mesh, const sf_sim_options *o
     }
     for (size_t i = 0; i < n; i++)
         if (!(m[i] > 0)) {
+            const double mi = m[i]; /* for the message, read before the free */
             free(m); free(k);
             return sf__fail(NULL, SF_EINVAL, "sf_sim_create: node %zu has mass %g, need > 0", i,
-                            m[i]);
+                            mi);
         }
     sf__net net = {.n = (uint32_t)n, .ne = (uint32_t)ne, .nt = (uint32_t)nt, .x = x, .m = m,
                    .springs = springs, .l0 = l0, .k = k, .eps = NULL, .tri = tri,

@@ -97,6 +97,7 @@ START_TEST(last_error_is_thread_local)
 }
 END_TEST
 
+Suite *sf_api_suite(void);
 Suite *sf_api_suite(void)
 {
     Suite *s = suite_create("api");

@@ -1010,6 +1010,7 @@ START_TEST(nan_force_is_an_error)
 }
 END_TEST
 
+Suite *sf_sim_suite(void);
 Suite *sf_sim_suite(void)
 {
     Suite *s = suite_create("sim");
