@@ -222,6 +222,7 @@ struct sf_sim {
      * weight of the step's two ends (how many of them were loaded). */
     double *vol_c;
     int press_vol, press_mixed;
+    int press_all_on; /* every triangle loaded now and at the last evaluation */
     double press_ends;
     double *whead;       /* [nblocks][SF__WORK_CHUNK][2] each block's terms w, x before its
                             first chunk start (that chunk's sums go on from the block
