@@ -505,13 +505,15 @@ static void pressure_tris(sf_sim_t *s, const sf__block *B)
     }
 }
 
-/* After every block's pressure_tris (thread 0): the boundary nodes' triangle forces in
- * triangle order (their sums in registers: through f_i in memory each add waited for
- * the store of the one before), the chunks' terms left in the blocks' heads, the work. */
-static void pressure_boundary(sf_sim_t *s)
+/* After every block's pressure_tris (the barrier after them), by block B's thread before
+ * its kick: B's boundary nodes' triangle forces in triangle order (their sums in
+ * registers: through f_i in memory each add waited for the store of the one before).
+ * Only B's nodes are written, and the slots were all written before the barrier. */
+static void pressure_boundary(sf_sim_t *s, const sf__block *B)
 {
     const sf__pbound *pb = &s->pb;
-    for (uint32_t k = 0; k < pb->nbn; k++) {
+    const uint32_t k_hi = sf__lower_bound_u32(pb->node, pb->nbn, B->hi);
+    for (uint32_t k = sf__lower_bound_u32(pb->node, pb->nbn, B->lo); k < k_hi; k++) {
         double *fi = s->f + 4 * (size_t)pb->node[k], fx = fi[0], fy = fi[1], fz = fi[2];
         for (uint32_t r = pb->row[k]; r < pb->row[k + 1]; r++) {
             const uint32_t p = pb->slot[r];
@@ -524,6 +526,12 @@ static void pressure_boundary(sf_sim_t *s)
         fi[1] = fy;
         fi[2] = fz;
     }
+}
+
+/* After every block's pressure_tris (thread 0): the chunks' terms left in the blocks'
+ * heads, the work. */
+static void pressure_work_sum(sf_sim_t *s)
+{
     for (int b = 1; b < s->nblocks; b++) { /* in block order: the terms in triangle order */
         const sf__block *B = s->blk + b;
         const double *head = s->whead + (size_t)b * 2 * SF__WORK_CHUNK;
@@ -761,15 +769,19 @@ static int pressure_threaded(const sf_sim_t *s)
 /* serial_forces inside a parallel region (every thread t of the team calls it): with
  * more than one thread and pressure, hinges on one thread (their forces come first in
  * every f_n, as in serial_forces) and then the blocks' triangles (without hinges they
- * came with each block's springs), the boundary nodes' pressure, the work and the
- * breaks on one thread. */
-static void team_forces(sf_sim_t *s, int t)
+ * came with each block's springs), the work and the breaks on one thread. Returns 1 if
+ * the boundary nodes' pressure is still to come, each block's before its kick
+ * (pressure_boundary): then no barrier ends this, as the breaks change no force of this
+ * step (sf__sim_unload_fresh takes them out after it) and the kicks read none of what
+ * they write (in one process taking turns, both orders, N = 23,000, two threads: the
+ * model-default pressure run 2-3% faster, fragmenting too). */
+static int team_forces(sf_sim_t *s, int t)
 {
     const int T = omp_get_num_threads(); /* the team's size, also in the step team */
     if (!pressure_threaded(s)) {
         if (t == 0) serial_forces(s, 1);
         team_sync(s);
-        return;
+        return 0;
     }
     if (t == 0) s->n_hcand = 0;
     if (s->nh) {
@@ -779,10 +791,10 @@ static void team_forces(sf_sim_t *s, int t)
         team_sync(s);
     }
     if (t == 0) {
-        pressure_boundary(s);
+        pressure_work_sum(s);
         apply_breaks(s);
     }
-    team_sync(s);
+    return 1;
 }
 
 /* predrift (with hkick only): also drift the nodes for the next step, see one_step. */
@@ -1018,9 +1030,12 @@ static void step_part(sf_sim_t *s, int t, const sf__step_plan *p)
     }
     if (!p->fused) {
         team_sync(s);
-        team_forces(s, t);
+        const int boundary = team_forces(s, t);
         k = 0;
-        while ((b = take_block(s, PHASE_KICK, t, &k)) >= 0) block_kick(s, b);
+        while ((b = take_block(s, PHASE_KICK, t, &k)) >= 0) {
+            if (boundary) pressure_boundary(s, s->blk + b);
+            block_kick(s, b);
+        }
     }
 }
 
