@@ -10,8 +10,9 @@
  * other nodes, boundary nodes, have a triangle whose lowest vertex is in an earlier
  * block (a triangle's vertices are at or above its lowest, so a node's triangles from
  * earlier blocks come first in triangle order): the triangles touching them (boundary
- * triangles) store their forces in slots, which thread 0 adds to the boundary nodes in
- * triangle order after the barrier (pressure_boundary). At N = 23,000 and two blocks
+ * triangles) store their forces in slots, which each boundary node's block adds to it in
+ * triangle order after the barrier, before its kick (pressure_boundary). At N = 23,000
+ * and two blocks
  * about 2% of the triangles are boundary ones; a stored force per triangle and a
  * triangle list per node cost 76 bytes a node.
  */

@@ -429,8 +429,9 @@ static void pressure_scatter(sf_sim_t *s, int advanced)
 /* The same shared by threads (sf_sim_pbound.c): pressure_tris computes each block's
  * triangles with its springs (step_part; with hinges after them, team_forces), adding
  * their forces to f of its interior nodes and storing those of the boundary triangles;
- * then thread 0 adds these to the boundary nodes in triangle order and sums the work
- * (pressure_boundary). Every f_n gets the sums of pressure_scatter. */
+ * then each block adds these to its boundary nodes in triangle order before its kick
+ * (pressure_boundary) and thread 0 sums the work (pressure_work_sum). Every f_n gets the
+ * sums of pressure_scatter. */
 
 /* Where block B's work terms go before its first chunk start: whead (the sum of that
  * chunk goes on from the block before it). */
