@@ -12,9 +12,8 @@
  * earlier blocks come first in triangle order): the triangles touching them (boundary
  * triangles) store their forces in slots, which each boundary node's block adds to it in
  * triangle order after the barrier, before its kick (pressure_boundary). At N = 23,000
- * and two blocks
- * about 2% of the triangles are boundary ones; a stored force per triangle and a
- * triangle list per node cost 76 bytes a node.
+ * and two blocks about 2% of the triangles are boundary ones; a stored force per
+ * triangle and a triangle list per node cost 76 bytes a node.
  */
 #include <stdlib.h>
 #include <string.h>
