@@ -223,6 +223,7 @@ struct sf_sim {
     double *vol_c;
     int press_vol, press_mixed;
     int press_all_on; /* every triangle loaded now and at the last evaluation */
+    int press_none;   /* none loaded now or at the last evaluation (a pulse that ended) */
     double press_ends;
     double *whead;       /* [nblocks][SF__WORK_CHUNK][2] each block's terms w, x before its
                             first chunk start (that chunk's sums go on from the block
@@ -280,6 +281,7 @@ struct sf_sim {
     uint64_t n_broken;
     double e_input, w_press, e_broken;
     int forces_valid, fused_ok;
+    int fuse_unloaded; /* steps fuse their kick once a pulse has ended (1; tests: 0) */
     int simd;          /* 1: the AVX2 spring kernel (chosen at build time by the CPU) */
     int prefetch;      /* the AVX2 kernels prefetch the far ends: 0 no, 1 two springs of
                           four, 2 all four (SF__PREFETCH_NODES, SF__PREFETCH_ALL_NODES) */

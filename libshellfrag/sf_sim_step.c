@@ -411,6 +411,7 @@ static void pressure_scatter(sf_sim_t *s, int advanced)
 {
     double work = 0, chunk[2] = {0, 0}, w, x, fv[3] = {0};
     uint32_t t = 0;
+    if (s->press_none) return;
     if (s->simd)
         for (; t + 4 <= s->nt; t += 4) {
             const uint32_t ids[4] = {t, t + 1, t + 2, t + 3};
@@ -482,6 +483,7 @@ static void split_tri_force(sf_sim_t *s, uint32_t t, const double fv[3], uint32_
 
 static void pressure_tris(sf_sim_t *s, const sf__block *B)
 {
+    if (s->press_none) return;
     const uint32_t head_end = work_head_end(B);
     double *head = s->whead + (size_t)(B - s->blk) * 2 * SF__WORK_CHUNK;
     double chunk[2] = {0, 0}, w, x, fv[12], w4[4], x4[4];
@@ -747,6 +749,9 @@ static void pressure_work_mode(sf_sim_t *s, int advanced)
      * thread, 10% on two, in one process taking turns) */
     s->press_all_on = mode == SF_PRESSURE_ALL || (intact && s->n_broken == 0) ||
                       (pulse && on && was_on);
+    /* a pulse that has ended (every tri_on is 0): no force, no work, nothing to compute,
+     * and the step may fuse its kick (one_step) */
+    s->press_none = pulse && !on && !was_on;
     s->press_ends = advanced ? on + was_on : 0;
 }
 
@@ -792,10 +797,10 @@ static int team_forces(sf_sim_t *s, int t)
         team_sync(s);
     }
     if (t == 0) {
-        pressure_work_sum(s);
+        if (!s->press_none) pressure_work_sum(s);
         apply_breaks(s);
     }
-    return 1;
+    return !s->press_none;
 }
 
 /* predrift (with hkick only): also drift the nodes for the next step, see one_step. */
@@ -1128,13 +1133,7 @@ static int team_steps(sf_sim_t *s, uint64_t *k, uint64_t n, int run)
  * branch at row ends). */
 static int one_step(sf_sim_t *s, int predrift)
 {
-    /* with dashpots and threads only with ghosts: the cross springs of a block read the
-     * velocities of the other blocks' boundary nodes, which a fused kick would change
-     * while they are read (their ghost copies change only between steps) */
-    const int fused = s->fused_ok && !(s->opt.gamma > 0) && !(s->kwall > 0) &&
-                      (!s->c || s->nblocks == 1 || s->ghosts);
-    const double hkick = fused ? 0.5 * s->dt : 0.0;
-    const int pre = fused && predrift, drifted = s->predrifted;
+    const int drifted = s->predrifted;
     const int T = s->nthreads;
     /* the drift does not read the clock: advance it first, outside the threads */
     s->steps++;
@@ -1142,6 +1141,16 @@ static int one_step(sf_sim_t *s, int predrift)
     s->predrifted = 0;
     if (drifted && s->predrift_bad) return diverged_error(s); /* this step's drift */
     if (s->opt.p0 > 0) pressure_work_mode(s, 1); /* before the threads' triangles */
+    /* no serial force follows: no hinges, and no pressure or a pulse that has ended
+     * (fuse_unloaded: 0 only in the tests, which compare with the unfused steps); with
+     * dashpots and threads only with ghosts: the cross springs of a block read the
+     * velocities of the other blocks' boundary nodes, which a fused kick would change
+     * while they are read (their ghost copies change only between steps) */
+    const int fused = (s->fused_ok || (!s->nh && s->press_none && s->fuse_unloaded)) &&
+                      !(s->opt.gamma > 0) && !(s->kwall > 0) &&
+                      (!s->c || s->nblocks == 1 || s->ghosts);
+    const double hkick = fused ? 0.5 * s->dt : 0.0;
+    const int pre = fused && predrift;
     /* No deferred drift or fresh break is pending here. A compaction is the first phases
      * of the step's parallel part (compact_part; out of memory the broken springs just
      * stay in the rows); after it the balance window starts anew, so no balance check. */

@@ -459,6 +459,46 @@ START_TEST(pressure_work_intact_after_breaks)
 }
 END_TEST
 
+/* Once a pulse has ended no triangle is loaded: the steps skip the triangles and fuse
+ * their kick (and drift ahead) as without pressure. Bitwise the unfused steps
+ * (fuse_unloaded = 0): positions, velocities, broken springs, the ledger; springs break
+ * during the pulse and after it; one and two threads, with and without dashpots. */
+START_TEST(pulse_ended_fuses)
+{
+    sf_mesh_t *m = mesh_n(3000, 71);
+    sf_sim_options o;
+    ck_assert_int_eq(SF_SIM_OPTIONS_DEFAULT(&o), SF_OK);
+    o.pressure_mode = SF_PRESSURE_PULSE;
+    o.p0 = 0.1;
+    o.pulse_duration = 0.6; /* the springs start breaking at about 0.45 */
+    o.zeta = (_i >> 1) ? 0.5 : 0.0;
+    o.threads = 1 + (_i & 1);
+    sf_sim_t *a = NULL, *b = NULL;
+    ck_assert_int_eq(sf_sim_create(&a, m, &o), SF_OK);
+    ck_assert_int_eq(sf_sim_create(&b, m, &o), SF_OK);
+    b->fuse_unloaded = 0;
+    size_t broken_at_end = 0;
+    for (int call = 0; call < 10; call++) {
+        ck_assert_int_eq(sf_sim_step(a, 60), SF_OK);
+        ck_assert_int_eq(sf_sim_step(b, 60), SF_OK);
+        ck_assert(memcmp(sf_sim_positions(a, NULL), sf_sim_positions(b, NULL), 24 * a->n) == 0);
+        ck_assert(memcmp(sf_sim_velocities(a, NULL), sf_sim_velocities(b, NULL), 24 * a->n) == 0);
+        ck_assert_uint_eq(sf_sim_n_broken(a), sf_sim_n_broken(b));
+        sf_sim_energy ea = {.struct_size = sizeof ea}, eb = {.struct_size = sizeof eb};
+        ck_assert_int_eq(sf_sim_get_energy(a, &ea), SF_OK);
+        ck_assert_int_eq(sf_sim_get_energy(b, &eb), SF_OK);
+        ck_assert(memcmp(&ea, &eb, sizeof ea) == 0);
+        if (!broken_at_end && a->press_none) broken_at_end = sf_sim_n_broken(a);
+    }
+    ck_assert(a->press_none);
+    ck_assert_uint_gt(broken_at_end, 0);                  /* breaks in the pulse, */
+    ck_assert_uint_gt(sf_sim_n_broken(a), broken_at_end); /* and after it */
+    sf_sim_free(a);
+    sf_sim_free(b);
+    sf_mesh_free(m);
+}
+END_TEST
+
 /* The volume form of the pressure work needs a closed oriented surface: a tetrahedron's
  * four outward faces are one (the work then P0 (V - V0), and the swept volumes' sum to
  * rounding), three of them are not, nor are four faces with one turned inward (both:
@@ -847,7 +887,7 @@ START_TEST(compaction_same_bits)
     b->compact_min = 1;
     uint64_t rng = 777;
     int due_seen = 0; /* a compaction before any of ours */
-    for (int call = 0; call < 8; call++) {
+    for (int call = 0; call < 10; call++) {
         ck_assert_int_eq(sf_sim_step(a, 60), SF_OK);
         ck_assert_int_eq(sf_sim_step(b, 60), SF_OK);
         ck_assert_uint_eq(a->row[a->n], a->ne);
@@ -943,6 +983,7 @@ int main(void)
     tcase_add_loop_test(c, pressure_triangles_by_block, 0, 6);
     tcase_add_loop_test(c, pressure_work_from_volume, 0, 6);
     tcase_add_loop_test(c, pressure_work_intact_after_breaks, 0, 2);
+    tcase_add_loop_test(c, pulse_ended_fuses, 0, 4);
     tcase_add_test(c, pressure_volume_needs_closed_surface);
     tcase_add_test(c, balance_follows_speeds);
     tcase_add_test(c, balance_windows_grow);
