@@ -410,15 +410,22 @@ END_TEST
  * with the swept volumes of the loaded ones (the same run with vol_c removed) to
  * rounding at every call, through the first few hundred breaks and on into the swept
  * volumes; the trajectories are the same bits. One and two threads. */
+/* The default options with pressure P0 in the given mode, dashpots zeta, threads. */
+static sf_sim_options pressure_options(int mode, double p0, double zeta, int threads)
+{
+    sf_sim_options o;
+    ck_assert_int_eq(SF_SIM_OPTIONS_DEFAULT(&o), SF_OK);
+    o.pressure_mode = mode;
+    o.p0 = p0;
+    o.zeta = zeta;
+    o.threads = threads;
+    return o;
+}
+
 START_TEST(pressure_work_intact_after_breaks)
 {
     sf_mesh_t *m = mesh_n(2000, 67);
-    sf_sim_options o;
-    ck_assert_int_eq(SF_SIM_OPTIONS_DEFAULT(&o), SF_OK);
-    o.pressure_mode = SF_PRESSURE_INTACT;
-    o.p0 = 0.1;
-    o.zeta = 0.0;
-    o.threads = 1 + _i;
+    const sf_sim_options o = pressure_options(SF_PRESSURE_INTACT, 0.1, 0.0, 1 + _i);
     sf_sim_t *a = NULL, *b = NULL;
     ck_assert_int_eq(sf_sim_create(&a, m, &o), SF_OK);
     ck_assert_int_eq(sf_sim_create(&b, m, &o), SF_OK);
@@ -466,13 +473,8 @@ END_TEST
 START_TEST(pulse_ended_fuses)
 {
     sf_mesh_t *m = mesh_n(3000, 71);
-    sf_sim_options o;
-    ck_assert_int_eq(SF_SIM_OPTIONS_DEFAULT(&o), SF_OK);
-    o.pressure_mode = SF_PRESSURE_PULSE;
-    o.p0 = 0.1;
+    sf_sim_options o = pressure_options(SF_PRESSURE_PULSE, 0.1, (_i >> 1) ? 0.5 : 0.0, 1 + (_i & 1));
     o.pulse_duration = 0.6; /* the springs start breaking at about 0.45 */
-    o.zeta = (_i >> 1) ? 0.5 : 0.0;
-    o.threads = 1 + (_i & 1);
     sf_sim_t *a = NULL, *b = NULL;
     ck_assert_int_eq(sf_sim_create(&a, m, &o), SF_OK);
     ck_assert_int_eq(sf_sim_create(&b, m, &o), SF_OK);
