@@ -473,7 +473,8 @@ END_TEST
 START_TEST(pulse_ended_fuses)
 {
     sf_mesh_t *m = mesh_n(3000, 71);
-    sf_sim_options o = pressure_options(SF_PRESSURE_PULSE, 0.1, (_i >> 1) ? 0.5 : 0.0, 1 + (_i & 1));
+    const double zeta = (_i >> 1) ? 0.5 : 0.0;
+    sf_sim_options o = pressure_options(SF_PRESSURE_PULSE, 0.1, zeta, 1 + (_i & 1));
     o.pulse_duration = 0.6; /* the springs start breaking at about 0.45 */
     sf_sim_t *a = NULL, *b = NULL;
     ck_assert_int_eq(sf_sim_create(&a, m, &o), SF_OK);
