@@ -17,26 +17,38 @@
 
 #define AVX2 __attribute__((target("avx2"), always_inline)) static inline
 
-/* Vertex k of the triangles t[0..3] in y ([n][4], 64-byte aligned: s->x): x, y,
- * z vectors, lane e = t[e]. */
-AVX2 void vertex4(const double *y, const uint32_t *tri, const uint32_t t[4], int k, __m256d *X,
-                  __m256d *Y, __m256d *Z)
-{
-    const __m256d r0 = _mm256_load_pd(SF_X4(y, tri[3 * (size_t)t[0] + k]));
-    const __m256d r1 = _mm256_load_pd(SF_X4(y, tri[3 * (size_t)t[1] + k]));
-    const __m256d r2 = _mm256_load_pd(SF_X4(y, tri[3 * (size_t)t[2] + k]));
-    const __m256d r3 = _mm256_load_pd(SF_X4(y, tri[3 * (size_t)t[3] + k]));
-    /* a = x0 x1 z0 z1, b = y0 y1 . ., c, d the same of r2, r3 */
-    const __m256d a = _mm256_unpacklo_pd(r0, r1), b = _mm256_unpackhi_pd(r0, r1);
-    const __m256d c = _mm256_unpacklo_pd(r2, r3), d = _mm256_unpackhi_pd(r2, r3);
-    *X = _mm256_permute2f128_pd(a, c, 0x20);
-    *Y = _mm256_permute2f128_pd(b, d, 0x20);
-    *Z = _mm256_permute2f128_pd(a, c, 0x31);
-}
-
 typedef struct {
     __m256d x, y, z;
 } v3;
+
+/* four [x y z .] rows -> their x, y and z vectors (lane e = row e) */
+AVX2 v3 columns4(__m256d r0, __m256d r1, __m256d r2, __m256d r3)
+{
+    /* a = x0 x1 z0 z1, b = y0 y1 . ., c, d the same of r2, r3 */
+    const __m256d a = _mm256_unpacklo_pd(r0, r1), b = _mm256_unpackhi_pd(r0, r1);
+    const __m256d c = _mm256_unpacklo_pd(r2, r3), d = _mm256_unpackhi_pd(r2, r3);
+    return (v3){_mm256_permute2f128_pd(a, c, 0x20), _mm256_permute2f128_pd(b, d, 0x20),
+                _mm256_permute2f128_pd(a, c, 0x31)};
+}
+
+/* Vertex k of the triangles t[0..3] in y ([n][4], 64-byte aligned: s->x): x, y, z
+ * vectors, lane e = t[e]. */
+AVX2 v3 vertex4(const double *y, const uint32_t *tri, const uint32_t t[4], int k)
+{
+#define SF_ROW(e) _mm256_load_pd(SF_X4(y, tri[3 * (size_t)t[e] + k]))
+    return columns4(SF_ROW(0), SF_ROW(1), SF_ROW(2), SF_ROW(3));
+#undef SF_ROW
+}
+
+/* Vertex k's velocity (the [n][3] array v: rows of three, loaded as [x y z 0]) of the
+ * triangles t[0..3], as vertex4. */
+AVX2 v3 velocity4(const double *v, const uint32_t *tri, const uint32_t t[4], int k)
+{
+    const __m256i xyz = _mm256_set_epi64x(0, -1, -1, -1);
+#define SF_ROW(e) _mm256_maskload_pd(v + 3 * (size_t)tri[3 * (size_t)t[e] + k], xyz)
+    return columns4(SF_ROW(0), SF_ROW(1), SF_ROW(2), SF_ROW(3));
+#undef SF_ROW
+}
 
 AVX2 v3 sub3(v3 a, v3 b)
 {
@@ -112,24 +124,11 @@ AVX2 void store_rows(double *fv, __m256d X, __m256d Y, __m256d Z)
     _mm_store_sd(fv + 11, _mm256_extractf128_pd(r3, 1));
 }
 
-/* Vertex k's velocity (the [n][3] array v: rows of three, loaded as [x y z 0]) of the
- * triangles t[0..3] as x, y, z vectors, as vertex4. */
-AVX2 v3 velocity4(const double *v, const uint32_t *tri, const uint32_t t[4], int k)
-{
-    const __m256i xyz = _mm256_set_epi64x(0, -1, -1, -1);
-#define SF_ROW(e) _mm256_maskload_pd(v + 3 * (size_t)tri[3 * (size_t)t[e] + k], xyz)
-    const __m256d r0 = SF_ROW(0), r1 = SF_ROW(1), r2 = SF_ROW(2), r3 = SF_ROW(3);
-#undef SF_ROW
-    const __m256d a = _mm256_unpacklo_pd(r0, r1), b = _mm256_unpackhi_pd(r0, r1);
-    const __m256d c = _mm256_unpacklo_pd(r2, r3), d = _mm256_unpackhi_pd(r2, r3);
-    return (v3){_mm256_permute2f128_pd(a, c, 0x20), _mm256_permute2f128_pd(b, d, 0x20),
-                _mm256_permute2f128_pd(a, c, 0x31)};
-}
-
 /* x - dt v, componentwise: the place before the drift (sf_sim_step.c swept_sum) */
 AVX2 v3 before4(v3 x, v3 v, __m256d dt)
 {
-    return (v3){_mm256_sub_pd(x.x, _mm256_mul_pd(dt, v.x)), _mm256_sub_pd(x.y, _mm256_mul_pd(dt, v.y)),
+    return (v3){_mm256_sub_pd(x.x, _mm256_mul_pd(dt, v.x)),
+                _mm256_sub_pd(x.y, _mm256_mul_pd(dt, v.y)),
                 _mm256_sub_pd(x.z, _mm256_mul_pd(dt, v.z))};
 }
 
@@ -153,10 +152,8 @@ __attribute__((target("avx2"))) void sf__sim_pressure4_avx2(const sf_sim_t *s, c
                                                              double *f, double *fv, double w[4],
                                                              double x[4])
 {
-    v3 x0, x1, x2;
-    vertex4(s->x, s->tri, t, 0, &x0.x, &x0.y, &x0.z);
-    vertex4(s->x, s->tri, t, 1, &x1.x, &x1.y, &x1.z);
-    vertex4(s->x, s->tri, t, 2, &x2.x, &x2.y, &x2.z);
+    const v3 x0 = vertex4(s->x, s->tri, t, 0), x1 = vertex4(s->x, s->tri, t, 1);
+    const v3 x2 = vertex4(s->x, s->tri, t, 2);
     const __m256d P = _mm256_set1_pd(s->opt.p0), three = _mm256_set1_pd(3.0);
     const v3 n1 = area4(x0, x1, x2);
     const __m256d fx = _mm256_div_pd(_mm256_mul_pd(P, n1.x), three);
