@@ -409,7 +409,8 @@ END_TEST
  * the volume's change less what the unloaded triangles swept (press_mixed): it agrees
  * with the swept volumes of the loaded ones (the same run with vol_c removed) to
  * rounding at every call, through the first few hundred breaks and on into the swept
- * volumes; the trajectories are the same bits. One and two threads. */
+ * volumes; the trajectories are the same bits; at the end a triangle is loaded just when
+ * its three springs were intact at the last evaluation. One and two threads. */
 /* The default options with pressure P0 in the given mode, dashpots zeta, threads. */
 static sf_sim_options pressure_options(int mode, double p0, double zeta, int threads)
 {
@@ -460,6 +461,24 @@ START_TEST(pressure_work_intact_after_breaks)
     }
     ck_assert_int_ge(mixed_calls, 3);
     ck_assert_uint_ge(most_mixed, 400); /* of the 999 the rule allows */
+    /* loaded at the last evaluation: its three springs intact then (the last step's
+     * breaks came after it) */
+    const size_t nb = sf_sim_n_broken(a);
+    sf_sim_break *log = malloc(sizeof *log * nb);
+    uint8_t *was_intact = malloc(a->ne);
+    ck_assert(log && was_intact);
+    size_t n_log = 0;
+    ck_assert_int_eq(sf_sim_copy_breaks(a, log, nb, &n_log), SF_OK);
+    ck_assert_uint_eq(n_log, nb);
+    for (uint32_t q = 0; q < a->ne; q++) was_intact[q] = SF_SK(a, q) > 0;
+    for (size_t k = 0; k < nb; k++)
+        if (log[k].step == sf_sim_steps(a)) was_intact[a->int_of[log[k].spring]] = 1;
+    for (uint32_t t = 0; t < a->nt; t++) {
+        const uint32_t *q = a->tri_sp + 3 * (size_t)t;
+        ck_assert_int_eq(a->tri_on[t], was_intact[q[0]] && was_intact[q[1]] && was_intact[q[2]]);
+    }
+    free(was_intact);
+    free(log);
     sf_sim_free(a);
     sf_sim_free(b);
     sf_mesh_free(m);
