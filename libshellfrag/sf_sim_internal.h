@@ -282,6 +282,7 @@ struct sf_sim {
     double e_input, w_press, e_broken;
     int forces_valid, fused_ok;
     int fuse_unloaded; /* steps fuse their kick once a pulse has ended (1; tests: 0) */
+    uint64_t fused_steps; /* steps run with the kick fused (for the tests) */
     int simd;          /* 1: the AVX2 spring kernel (chosen at build time by the CPU) */
     int prefetch;      /* the AVX2 kernels prefetch the far ends: 0 no, 1 two springs of
                           four, 2 all four (SF__PREFETCH_NODES, SF__PREFETCH_ALL_NODES) */

@@ -728,8 +728,8 @@ void sf__sim_volume_sums(sf_sim_t *s)
  * mode intact, as long as at most half of them can be unloaded (two per broken spring;
  * press_mixed: each unloaded one costs a swept volume, each loaded one saves one), and
  * loaded at one of them at least or, with no step to book, now (the last evaluation's
- * sums are then those before the step: an evaluation not of this kind happens only once the
- * loads differ or stop for good, as springs do not heal).
+ * sums are then those before the step: an evaluation not of this kind happens only once
+ * the loads differ or stop for good, as springs do not heal).
  * Measured (23,000 nodes, P0 = 0.05 and 0.1, intact, one thread, in one process taking
  * turns): from the first break on 8-24% faster than the swept volumes up to this bound
  * (the AVX2 triangles compute four at a time, so a group costs a swept volume if any
@@ -1151,6 +1151,7 @@ static int one_step(sf_sim_t *s, int predrift)
                       (!s->c || s->nblocks == 1 || s->ghosts);
     const double hkick = fused ? 0.5 * s->dt : 0.0;
     const int pre = fused && predrift;
+    s->fused_steps += (uint64_t)fused;
     /* No deferred drift or fresh break is pending here. A compaction is the first phases
      * of the step's parallel part (compact_part; out of memory the broken springs just
      * stay in the rows); after it the balance window starts anew, so no balance check. */

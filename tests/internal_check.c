@@ -351,8 +351,9 @@ static double enclosed_volume(const sf_sim_t *s)
  * from the change of the enclosed volume (vol_c, tri_pressure): it agrees with the sum
  * of the triangles' swept volumes (the same run with vol_c removed) to rounding, and in
  * mode all with P0 (V - V0) from the positions; the trajectories are the same bits.
- * Modes all, intact (breaking: swept volumes from the first break on), pulse (ending
- * within the run); one and two threads. */
+ * Modes all, intact (breaking: from the first break on the volume less what the
+ * unloaded triangles swept, then the swept volumes), pulse (ending within the run); one
+ * and two threads. */
 START_TEST(pressure_work_from_volume)
 {
     const int mode = _i % 3;
@@ -488,7 +489,8 @@ END_TEST
 /* Once a pulse has ended no triangle is loaded: the steps skip the triangles and fuse
  * their kick (and drift ahead) as without pressure. Bitwise the unfused steps
  * (fuse_unloaded = 0): positions, velocities, broken springs, the ledger; springs break
- * during the pulse and after it; one and two threads, with and without dashpots. */
+ * during the pulse and after it; one and two threads, with and without dashpots; the
+ * steps after the pulse are the fused ones (fused_steps). */
 START_TEST(pulse_ended_fuses)
 {
     sf_mesh_t *m = mesh_n(3000, 71);
@@ -500,6 +502,7 @@ START_TEST(pulse_ended_fuses)
     ck_assert_int_eq(sf_sim_create(&b, m, &o), SF_OK);
     b->fuse_unloaded = 0;
     size_t broken_at_end = 0;
+    uint64_t steps_at_end = 0;
     for (int call = 0; call < 10; call++) {
         ck_assert_int_eq(sf_sim_step(a, 60), SF_OK);
         ck_assert_int_eq(sf_sim_step(b, 60), SF_OK);
@@ -510,9 +513,16 @@ START_TEST(pulse_ended_fuses)
         ck_assert_int_eq(sf_sim_get_energy(a, &ea), SF_OK);
         ck_assert_int_eq(sf_sim_get_energy(b, &eb), SF_OK);
         ck_assert(memcmp(&ea, &eb, sizeof ea) == 0);
-        if (!broken_at_end && a->press_none) broken_at_end = sf_sim_n_broken(a);
+        if (!steps_at_end && a->press_none) {
+            broken_at_end = sf_sim_n_broken(a);
+            steps_at_end = sf_sim_steps(a);
+        }
     }
     ck_assert(a->press_none);
+    /* a fused its steps after the pulse (all but the first and each call's last), b never */
+    ck_assert_uint_eq(b->fused_steps, 0);
+    ck_assert_uint_gt(a->fused_steps, (sf_sim_steps(a) - steps_at_end) / 2);
+    ck_assert_uint_le(a->fused_steps, sf_sim_steps(a) - steps_at_end + 60);
     ck_assert_uint_gt(broken_at_end, 0);                  /* breaks in the pulse, */
     ck_assert_uint_gt(sf_sim_n_broken(a), broken_at_end); /* and after it */
     sf_sim_free(a);
