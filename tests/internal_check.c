@@ -519,9 +519,11 @@ START_TEST(pulse_ended_fuses)
         }
     }
     ck_assert(a->press_none);
-    /* a fused its steps after the pulse (all but the first and each call's last), b never */
+    /* a fused its steps after the pulse (all but the first and each call's last) where
+     * its kernels can (dashpots with threads need the ghosts: AVX2), b never */
     ck_assert_uint_eq(b->fused_steps, 0);
-    ck_assert_uint_gt(a->fused_steps, (sf_sim_steps(a) - steps_at_end) / 2);
+    if (!a->c || a->nblocks == 1 || a->ghosts)
+        ck_assert_uint_gt(a->fused_steps, (sf_sim_steps(a) - steps_at_end) / 2);
     ck_assert_uint_le(a->fused_steps, sf_sim_steps(a) - steps_at_end + 60);
     ck_assert_uint_gt(broken_at_end, 0);                  /* breaks in the pulse, */
     ck_assert_uint_gt(sf_sim_n_broken(a), broken_at_end); /* and after it */
