@@ -472,6 +472,7 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
     s->z_wall = opt->wall ? s->z_wall - opt->wall_gap : -INFINITY;
     s->fused_ok = !s->nh && !(opt->p0 > 0);
     s->fuse_unloaded = 1;
+    s->kick_ahead = 1;
     s->prefetch = n >= SF__PREFETCH_ALL_NODES ? 2 : n >= SF__PREFETCH_NODES;
     s->kick_chunk = s->nthreads > 1 ? UINT32_MAX : SF__KICK_CHUNK; /* see SF__KICK_CHUNK */
     s->balance_window = SF__BALANCE_FIRST;

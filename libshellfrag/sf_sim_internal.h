@@ -138,6 +138,7 @@ typedef struct sf__team_flag {
 typedef struct sf__step_plan {
     double hkick;
     int pre, drifted, fused;
+    int ahead; /* not fused: the kick pass also drifts ahead (one_step, block_kick_ahead) */
     int compact; /* a compaction first (its buffers ready in s->cp) */
 } sf__step_plan;
 
@@ -283,6 +284,8 @@ struct sf_sim {
     int forces_valid, fused_ok;
     int fuse_unloaded; /* steps fuse their kick once a pulse has ended (1; tests: 0) */
     uint64_t fused_steps; /* steps run with the kick fused (for the tests) */
+    int kick_ahead;    /* unfused steps' kick pass drifts ahead (1; tests: 0) */
+    uint64_t ahead_steps; /* steps whose kick pass drifted ahead (for the tests) */
     int simd;          /* 1: the AVX2 spring kernel (chosen at build time by the CPU) */
     int prefetch;      /* the AVX2 kernels prefetch the far ends: 0 no, 1 two springs of
                           four, 2 all four (SF__PREFETCH_NODES, SF__PREFETCH_ALL_NODES) */
@@ -291,7 +294,8 @@ struct sf_sim {
                             UINT32_MAX, no chunks, with more; tests lower it) */
     uint32_t compact_min; /* see SF__COMPACT_MIN */
     int predrifted;    /* the last step also did the next one's first half kick and
-                          drift of every node (one_step) */
+                          drift of every node (one_step: in the force loop or, not
+                          fused, in the kick pass) */
     int predrift_bad;  /* and a node diverged in that drift: the next step reports it */
 
     /* break log (the caller's sf_sim_break without the derived time = step dt and the

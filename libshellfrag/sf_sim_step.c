@@ -995,6 +995,66 @@ static void block_kick(sf_sim_t *s, int b)
     }
 }
 
+/* The kick that completes the step and, as the next step is certain (one_step: ahead),
+ * that step's first half kick and drift of each node of block b: one pass over the nodes
+ * instead of two, and with threads no barrier after the drift. For a step whose kick
+ * waits until all forces are done (pressure, the wall, viscous damping, dashpots with
+ * threads but no ghosts; not with hinges, whose breaks change the forces of nodes that
+ * are no candidate's). The candidates' endpoints (of every block: all are known after
+ * the force loops) wait as in the force loop's drift ahead: a break changes their
+ * force; they drift in finish_predrift. Nothing the other threads do meanwhile reads
+ * this block's positions but theirs (apply_breaks: the strains of the candidates), and
+ * the drift writes xn (x itself, but the other buffer with threads and no ghosts). The
+ * same operations as block_kick and block_drift, so the same bits. Measured (N = 23,000,
+ * P0 = 0.003, in one process taking turns): 1-2% faster, 1 and 2 threads, damped or
+ * not; fragmenting (P0 = 0.05) 1-2%. */
+static void block_kick_ahead(sf_sim_t *s, int b)
+{
+    sf__block *B = s->blk + b;
+    const uint32_t lo = B->lo, hi = B->hi;
+    for (int c = 0; c < s->nblocks; c++) {
+        const uint32_t *cd = s->cand + s->row[s->blk[c].lo];
+        for (uint32_t k = 0; k < s->blk[c].n_cand; k++) {
+            const uint32_t i = SF_SI(s, cd[k]), j = s->sp[cd[k]].j;
+            if (i >= lo && i < hi) s->defer[i] = 1;
+            if (j >= lo && j < hi) s->defer[j] = 1;
+        }
+    }
+    const double dt = s->dt, h = 0.5 * dt, xl = s->x_limit;
+    double *x = s->x, *xn = s->xn, *restrict v = s->v, *restrict f = s->f;
+    double *restrict fd = s->fd, *restrict dloss = s->dloss;
+    const double *restrict im = s->inv_m;
+    const uint8_t *restrict defer = s->defer;
+    int bad = 0;
+    /* v in registers between the kicks (vi): stored and reloaded at once, its three
+     * stores fed a wider load that had to wait for them (2 threads, undamped: 30%
+     * slower than the separate passes) */
+    for (uint32_t i = lo; i < hi; i++) {
+        const double a = h * im[i];
+        double vi[3] = {v[3 * i], v[3 * i + 1], v[3 * i + 2]}, *fi = f + 4 * i;
+        if (fd) {
+            double di = dloss[i];
+            sf__sim_damped_kick_node(vi, fi, fd + 4 * i, a, h, &di);
+            if (!defer[i]) {
+                sf__sim_damped_kick_node(vi, fi, fd + 4 * i, a, h, &di);
+                bad |= sf__sim_drift_only(SF_X4(xn, i), SF_X4(x, i), vi, dt, xl);
+            }
+            dloss[i] = di;
+        } else {
+            for (int d = 0; d < 3; d++) vi[d] += a * fi[d];
+            if (!defer[i])
+                bad |= sf__sim_drift_node(SF_X4(xn, i), SF_X4(x, i), vi, fi[0], fi[1], fi[2], a,
+                                          dt, xl);
+        }
+        v[3 * i] = vi[0];
+        v[3 * i + 1] = vi[1];
+        v[3 * i + 2] = vi[2];
+        if (!defer[i]) fi[0] = fi[1] = fi[2] = 0.0;
+    }
+    B->pre_bad = (uint32_t)bad;
+    if (s->ghosts) sf__sim_ghost_export(s, B, 1); /* staged, as the force loop's */
+}
+
 /* The compaction's phases (sf_sim_compact.c) by the threads of a step: each does its
  * own blocks, whose springs' records its core's caches hold (one thread for all took
  * twice as long with two threads as with one), with a barrier after each phase. */
@@ -1040,7 +1100,8 @@ static void step_part(sf_sim_t *s, int t, const sf__step_plan *p)
         k = 0;
         while ((b = take_block(s, PHASE_KICK, t, &k)) >= 0) {
             if (boundary) pressure_boundary(s, s->blk + b);
-            block_kick(s, b);
+            if (p->ahead) block_kick_ahead(s, b);
+            else block_kick(s, b);
         }
     }
 }
@@ -1151,7 +1212,10 @@ static int one_step(sf_sim_t *s, int predrift)
                       (!s->c || s->nblocks == 1 || s->ghosts);
     const double hkick = fused ? 0.5 * s->dt : 0.0;
     const int pre = fused && predrift;
+    /* not fused: the kick pass drifts ahead instead (block_kick_ahead), but with hinges */
+    const int ahead = !fused && predrift && !s->nh && s->kick_ahead;
     s->fused_steps += (uint64_t)fused;
+    s->ahead_steps += (uint64_t)ahead;
     /* No deferred drift or fresh break is pending here. A compaction is the first phases
      * of the step's parallel part (compact_part; out of memory the broken springs just
      * stay in the rows); after it the balance window starts anew, so no balance check. */
@@ -1159,13 +1223,16 @@ static int one_step(sf_sim_t *s, int predrift)
     if (!compact) sf__sim_balance(s);
     /* Few synchronisation points per step: a start and an end when the kick is fused
      * and the last step drifted ahead (the breaks are then applied after the end); a
-     * barrier after the drift when it did not; otherwise one more barrier and a
-     * single-threaded section for hinges, pressure and breaks. The start and end are
-     * the step team's flags inside a run of steps (team_steps), else a parallel region
-     * of its own. Each thread does its own share of the blocks, then the others'
-     * leftovers (take_block; which thread does a block changes no result). */
+     * barrier after the drift when it did not; otherwise a barrier after the forces
+     * (with hinges, or pressure not shared by the threads, a single-threaded section for
+     * them and the breaks, and another barrier), then the kick, which drifts ahead but
+     * with hinges (block_kick_ahead: the next step has no drift and no barrier after
+     * it). The start and end are the step team's flags inside a run of steps
+     * (team_steps), else a parallel region of its own. Each thread does its own share of
+     * the blocks, then the others' leftovers (take_block; which thread does a block
+     * changes no result). */
     reset_claims(s);
-    const sf__step_plan plan = {hkick, pre, drifted, fused, compact};
+    const sf__step_plan plan = {hkick, pre, drifted, fused, ahead, compact};
     if (s->team) {
         team_step(s, &plan);
     } else {
@@ -1178,8 +1245,8 @@ static int one_step(sf_sim_t *s, int predrift)
     if (any_diverged(s)) return diverged_error(s);
     if (fused) serial_forces(s, 1);
     sf__sim_unload_fresh(s);
-    if (pre) finish_predrift(s);
-    s->predrifted = pre;
+    if (pre || ahead) finish_predrift(s);
+    s->predrifted = pre || ahead;
     return SF_OK;
 }
 

@@ -486,6 +486,19 @@ START_TEST(pressure_work_intact_after_breaks)
 }
 END_TEST
 
+/* Two simulations in bitwise the same state: positions, velocities, broken springs, the
+ * ledger. */
+static void assert_same_state(sf_sim_t *a, sf_sim_t *b)
+{
+    ck_assert(memcmp(sf_sim_positions(a, NULL), sf_sim_positions(b, NULL), 24 * a->n) == 0);
+    ck_assert(memcmp(sf_sim_velocities(a, NULL), sf_sim_velocities(b, NULL), 24 * a->n) == 0);
+    ck_assert_uint_eq(sf_sim_n_broken(a), sf_sim_n_broken(b));
+    sf_sim_energy ea = {.struct_size = sizeof ea}, eb = {.struct_size = sizeof eb};
+    ck_assert_int_eq(sf_sim_get_energy(a, &ea), SF_OK);
+    ck_assert_int_eq(sf_sim_get_energy(b, &eb), SF_OK);
+    ck_assert(memcmp(&ea, &eb, sizeof ea) == 0);
+}
+
 /* Once a pulse has ended no triangle is loaded: the steps skip the triangles and fuse
  * their kick (and drift ahead) as without pressure. Bitwise the unfused steps
  * (fuse_unloaded = 0): positions, velocities, broken springs, the ledger; springs break
@@ -506,13 +519,7 @@ START_TEST(pulse_ended_fuses)
     for (int call = 0; call < 10; call++) {
         ck_assert_int_eq(sf_sim_step(a, 60), SF_OK);
         ck_assert_int_eq(sf_sim_step(b, 60), SF_OK);
-        ck_assert(memcmp(sf_sim_positions(a, NULL), sf_sim_positions(b, NULL), 24 * a->n) == 0);
-        ck_assert(memcmp(sf_sim_velocities(a, NULL), sf_sim_velocities(b, NULL), 24 * a->n) == 0);
-        ck_assert_uint_eq(sf_sim_n_broken(a), sf_sim_n_broken(b));
-        sf_sim_energy ea = {.struct_size = sizeof ea}, eb = {.struct_size = sizeof eb};
-        ck_assert_int_eq(sf_sim_get_energy(a, &ea), SF_OK);
-        ck_assert_int_eq(sf_sim_get_energy(b, &eb), SF_OK);
-        ck_assert(memcmp(&ea, &eb, sizeof ea) == 0);
+        assert_same_state(a, b);
         if (!steps_at_end && a->press_none) {
             broken_at_end = sf_sim_n_broken(a);
             steps_at_end = sf_sim_steps(a);
@@ -527,6 +534,43 @@ START_TEST(pulse_ended_fuses)
     ck_assert_uint_le(a->fused_steps, sf_sim_steps(a) - steps_at_end + 60);
     ck_assert_uint_gt(broken_at_end, 0);                  /* breaks in the pulse, */
     ck_assert_uint_gt(sf_sim_n_broken(a), broken_at_end); /* and after it */
+    sf_sim_free(a);
+    sf_sim_free(b);
+    sf_mesh_free(m);
+}
+END_TEST
+
+/* Steps whose kick waits for all forces (pressure, viscous damping, the wall) do the
+ * next step's first half kick and drift in their kick pass (block_kick_ahead): bitwise
+ * the separate passes (kick_ahead = 0): positions, velocities, broken springs, the
+ * ledger, with springs breaking (their endpoints drift after the breaks); one and two
+ * threads, with and without dashpots; every step of a call but its last drifts ahead. */
+START_TEST(kick_ahead_same_bits)
+{
+    sf_mesh_t *m = mesh_n(3000, 73);
+    const int kind = _i >> 2;
+    sf_sim_options o = pressure_options(SF_PRESSURE_INTACT, 0.1, (_i >> 1 & 1) ? 0.5 : 0.0,
+                                        1 + (_i & 1));
+    if (kind > 0) { /* impact instead: viscous damping, or the wall */
+        o.p0 = 0;
+        o.v0 = 0.1;
+        if (kind == 1) o.gamma = 0.05;
+        else { o.wall = 1; o.wall_speed = 0.1; }
+    }
+    sf_sim_t *a = NULL, *b = NULL;
+    ck_assert_int_eq(sf_sim_create(&a, m, &o), SF_OK);
+    ck_assert_int_eq(sf_sim_create(&b, m, &o), SF_OK);
+    b->kick_ahead = 0;
+    const int calls = 8, steps = 80;
+    for (int call = 0; call < calls; call++) {
+        ck_assert_int_eq(sf_sim_step(a, steps), SF_OK);
+        ck_assert_int_eq(sf_sim_step(b, steps), SF_OK);
+        assert_same_state(a, b);
+    }
+    ck_assert_uint_gt(sf_sim_n_broken(a), 0);
+    ck_assert_uint_eq(a->fused_steps + b->fused_steps, 0);
+    ck_assert_uint_eq(a->ahead_steps, (uint64_t)calls * (steps - 1));
+    ck_assert_uint_eq(b->ahead_steps, 0);
     sf_sim_free(a);
     sf_sim_free(b);
     sf_mesh_free(m);
@@ -1018,6 +1062,7 @@ int main(void)
     tcase_add_loop_test(c, pressure_work_from_volume, 0, 6);
     tcase_add_loop_test(c, pressure_work_intact_after_breaks, 0, 2);
     tcase_add_loop_test(c, pulse_ended_fuses, 0, 4);
+    tcase_add_loop_test(c, kick_ahead_same_bits, 0, 12);
     tcase_add_test(c, pressure_volume_needs_closed_surface);
     tcase_add_test(c, balance_follows_speeds);
     tcase_add_test(c, balance_windows_grow);
