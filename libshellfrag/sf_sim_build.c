@@ -299,8 +299,11 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
     *out = NULL;
     uint64_t *key = NULL;
     int rc = SF_OK;
-    sf_sim_t *s = calloc(1, sizeof *s);
+    /* aligned: the fields thread 0 writes every step have cache lines of their own
+     * (sizeof is a multiple of the alignment) */
+    sf_sim_t *s = aligned_alloc(_Alignof(sf_sim_t), sizeof *s);
     if (!s) return sf__fail(NULL, SF_ENOMEM, "sf_sim: out of memory");
+    memset(s, 0, sizeof *s);
     s->opt = *opt;
     atomic_init(&s->stop, 0);
     const uint32_t n = net->n, ne = net->ne, nt = net->nt;

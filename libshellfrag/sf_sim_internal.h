@@ -151,7 +151,6 @@ struct sf_sim {
      * of the cores (sf_sim_balance.c). Thread t does block t (the same every step, so
      * its data stay in its core's caches), then any block not yet taken. */
     int nblocks;
-    uint32_t balance_steps;  /* steps since the last balance check */
     uint32_t balance_window; /* steps between checks: SF__BALANCE_FIRST, doubling up to
                                 SF__BALANCE_EVERY */
     double part_cost;       /* seconds the last re-partition by sf__sim_balance took */
@@ -167,7 +166,6 @@ struct sf_sim {
     pthread_cond_t team_cv;
     atomic_int team_sleepers;
     int team_sync; /* team_mu and team_cv are initialised */
-    sf__step_plan plan; /* of the step the team is running */
 
     uint32_t n, ne, nt, nh;
 
@@ -265,8 +263,6 @@ struct sf_sim {
      * next force loop (sf__sim_ghost_fetch, when ghosts_staged: from half gstaged) */
     int ghosts;
     uint32_t gcap, ng;
-    uint32_t spar, gstaged; /* the half the next drifts ahead write; the one to fetch */
-    int ghosts_staged;
     uint64_t *ex;
     /* with dashpots, the ghosts' velocities [3 gcap][3] (v itself is the caller's, fixed
      * size), as the positions' ghost and staging slots: slot n + k is vgh[k] */
@@ -274,18 +270,37 @@ struct sf_sim {
     uint32_t *in_g;
     size_t cap_in_g;
 
+    /* Written by thread 0 at every step (one_step, sf__sim_balance), on cache lines of
+     * their own: on a line with what the other threads read every step (the sizes, the
+     * time step, the kernels' settings) each such read had to fetch the line from
+     * thread 0's core, and thread 0's next write to take it back (two threads, N =
+     * 23,000, in one process taking turns: 3% faster, intact and fragmenting). First what
+     * the other threads read in the step: its plan, the ghosts' staging, the time (pulse). */
+    _Alignas(64) sf__step_plan plan; /* of the step the team is running */
+    uint32_t spar, gstaged; /* ghosts: the half the next drifts ahead write; the one to fetch */
+    int ghosts_staged;
+    double t;
+    /* then what only thread 0 reads */
+    _Alignas(64) uint64_t steps;
+    uint32_t balance_steps; /* steps since the last balance check */
+    int predrifted;    /* the last step also did the next one's first half kick and
+                          drift of every node (one_step: in the force loop or, not
+                          fused, in the kick pass) */
+    int predrift_bad;  /* and a node diverged in that drift: the next step reports it */
+    uint64_t fused_steps; /* steps run with the kick fused (for the tests) */
+    uint64_t ahead_steps; /* steps whose kick pass drifted ahead (for the tests) */
+    uint64_t n_broken;
+    double w_press, e_broken, t_last_break;
+
     /* state */
-    double t, dt, dt_limit, omega_b, radius, z_wall, kwall, t_last_break;
+    _Alignas(64) double dt;
+    double dt_limit, omega_b, radius, z_wall, kwall;
     double x_limit;    /* runaway bound on |coordinate|: 1e6 times the initial extent */
     int diverged;      /* a step ran away (SF_EUNSTABLE): every later step is SF_ESTATE */
-    uint64_t steps;
-    uint64_t n_broken;
-    double e_input, w_press, e_broken;
+    double e_input;
     int forces_valid, fused_ok;
     int fuse_unloaded; /* steps fuse their kick once a pulse has ended (1; tests: 0) */
-    uint64_t fused_steps; /* steps run with the kick fused (for the tests) */
     int kick_ahead;    /* unfused steps' kick pass drifts ahead (1; tests: 0) */
-    uint64_t ahead_steps; /* steps whose kick pass drifted ahead (for the tests) */
     int simd;          /* 1: the AVX2 spring kernel (chosen at build time by the CPU) */
     int prefetch;      /* the AVX2 kernels prefetch the far ends: 0 no, 1 two springs of
                           four, 2 all four (SF__PREFETCH_NODES, SF__PREFETCH_ALL_NODES) */
@@ -293,10 +308,6 @@ struct sf_sim {
                             this many (a multiple of 4: SF__KICK_CHUNK with one thread,
                             UINT32_MAX, no chunks, with more; tests lower it) */
     uint32_t compact_min; /* see SF__COMPACT_MIN */
-    int predrifted;    /* the last step also did the next one's first half kick and
-                          drift of every node (one_step: in the force loop or, not
-                          fused, in the kick pass) */
-    int predrift_bad;  /* and a node diverged in that drift: the next step reports it */
 
     /* break log (the caller's sf_sim_break without the derived time = step dt and the
      * struct size: 24 bytes a break instead of 32) */
@@ -491,8 +502,9 @@ static inline int sf__sim_drift_only(double *xn, const double *x, const double *
 
 /* The first half kick (a = dt/2m) and drift of one node: v += a f, x += dt v. The
  * force comes in registers: the force loop has it there, and a reload right after its
- * vector store would wait for store forwarding. Returns nonzero if the node diverged: a position NaN or beyond xl
- * (a non-finite velocity makes the position non-finite in this very drift). Used by
+ * vector store would wait for store forwarding. Returns nonzero if the node diverged: a
+ * position NaN or beyond xl (a non-finite velocity makes the position non-finite in this
+ * very drift). Used by
  * the separate drift and inside the force loop (one_step), so both give the same bits. */
 static inline int sf__sim_drift_node(double *xn, const double *x, double *restrict v,
                                      double fx, double fy, double fz, double a, double dt,
