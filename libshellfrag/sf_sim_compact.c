@@ -88,7 +88,7 @@ static void save_spring(const sf_sim_t *s, uint32_t q, sf__spring_rec *r)
     r->broken = s->broken[r->sp.ext];
 }
 
-/* The record at position p, and its external id's entry. */
+/* The record at position p (its external id's entry: remap_phase). */
 static void put_spring(sf_sim_t *s, uint32_t p, const sf__spring_rec *r)
 {
     sf__sgroup *g = s->sg + (p >> 2);
@@ -108,7 +108,6 @@ static void put_spring(sf_sim_t *s, uint32_t p, const sf__spring_rec *r)
         s->sp_tri[2 * p] = r->tri[0];
         s->sp_tri[2 * p + 1] = r->tri[1];
     }
-    s->int_of[r->sp.ext] = p;
 }
 
 /* Spring q's record at position p (p < q), as put_spring(save_spring(q)). */
@@ -131,7 +130,6 @@ static void move_spring(sf_sim_t *s, uint32_t q, uint32_t p)
         s->sp_tri[2 * p] = s->sp_tri[2 * q];
         s->sp_tri[2 * p + 1] = s->sp_tri[2 * q + 1];
     }
-    s->int_of[s->sp[p].ext] = p;
 }
 
 /* One block's range [*lo, *hi) of a partition list, mapped old -> new id (map) and
@@ -283,12 +281,16 @@ static void finish_phase(sf_sim_t *s, int b)
 }
 
 /* The ids held elsewhere mapped, a share each block; the partition's lists and the
- * rest by block 0's thread. */
+ * rest by block 0's thread. int_of too: set where each spring moved, its random writes
+ * shared the cache lines of both threads (N = 23,000: the move phase took as long with
+ * two threads as with one, 444 us; now 270, a compaction 725 -> 560 us). */
 static void remap_phase(sf_sim_t *s, int b)
 {
     sf__compaction *cp = &s->cp;
     const uint32_t *map = s->cand;
     const uint64_t nb = (uint64_t)s->nblocks, m = 3 * (uint64_t)s->nt;
+    const uint64_t ne = s->ne;
+    for (uint64_t e = ne * b / nb; e < ne * (b + 1) / nb; e++) s->int_of[e] = map[s->int_of[e]];
     for (uint64_t e = m * b / nb; e < m * (b + 1) / nb; e++) s->tri_sp[e] = map[s->tri_sp[e]];
     for (uint64_t h = s->nh * b / nb; h < s->nh * (b + 1) / nb; h++) s->hs[h] = map[s->hs[h]];
     if (b) return;
