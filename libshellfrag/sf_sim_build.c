@@ -305,6 +305,7 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
     if (!s) return sf__fail(NULL, SF_ENOMEM, "sf_sim: out of memory");
     memset(s, 0, sizeof *s);
     s->opt = *opt;
+    s->p0_third = opt->p0 / 3.0;
     atomic_init(&s->stop, 0);
     const uint32_t n = net->n, ne = net->ne, nt = net->nt;
     s->n = n; s->ne = ne; s->nt = nt;

@@ -296,6 +296,7 @@ struct sf_sim {
     _Alignas(64) double dt;
     double dt_limit, omega_b, radius, z_wall, kwall;
     double x_limit;    /* runaway bound on |coordinate|: 1e6 times the initial extent */
+    double p0_third;   /* P0 / 3: a loaded triangle's force on each vertex is p0_third n */
     int diverged;      /* a step ran away (SF_EUNSTABLE): every later step is SF_ESTATE */
     double e_input;
     int forces_valid, fused_ok;

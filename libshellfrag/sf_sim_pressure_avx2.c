@@ -154,11 +154,11 @@ __attribute__((target("avx2"))) void sf__sim_pressure4_avx2(const sf_sim_t *s, c
 {
     const v3 x0 = vertex4(s->x, s->tri, t, 0), x1 = vertex4(s->x, s->tri, t, 1);
     const v3 x2 = vertex4(s->x, s->tri, t, 2);
-    const __m256d P = _mm256_set1_pd(s->opt.p0), three = _mm256_set1_pd(3.0);
+    const __m256d P = _mm256_set1_pd(s->opt.p0), P3 = _mm256_set1_pd(s->p0_third);
     const v3 n1 = area4(x0, x1, x2);
-    const __m256d fx = _mm256_div_pd(_mm256_mul_pd(P, n1.x), three);
-    const __m256d fy = _mm256_div_pd(_mm256_mul_pd(P, n1.y), three);
-    const __m256d fz = _mm256_div_pd(_mm256_mul_pd(P, n1.z), three);
+    const __m256d fx = _mm256_mul_pd(P3, n1.x);
+    const __m256d fy = _mm256_mul_pd(P3, n1.y);
+    const __m256d fz = _mm256_mul_pd(P3, n1.z);
     if (f) scatter4(f, s->tri, t, on, fx, fy, fz);
     else store_rows(fv, fx, fy, fz);
     const __m256d e = _mm256_loadu_pd(ends);

@@ -292,8 +292,9 @@ ALWAYS_INLINE double swept_sum(const sf_sim_t *s, uint32_t t, const double *x0,
  * (Simpson is exact) and the centroid moves straight (by the sum of the vertex moves /
  * 3), so on a closed surface the sum is exactly P0 * (V(t+dt) - V(t)). Divisions are few
  * on purpose: at about 5 cycles each they were most of a pressure step (21 per
- * triangle; now 4). The AVX2 version (sf_sim_pressure_avx2.c, tri_pressure4) does these
- * operations in each lane.
+ * triangle; now one where a swept volume is needed, none for the force: P0 / 3 times n,
+ * not P0 n / 3, 3-4% of a pressure step). The AVX2 version (sf_sim_pressure_avx2.c,
+ * tri_pressure4) does these operations in each lane.
  * So when the triangles are a closed surface (press_vol: pressure_work_mode), *w is
  * instead x_0 . n, three times the volume of the tetrahedron (origin, x_0, x_1, x_2),
  * whose sum over the surface is 3 V: the work is P0 (V(t+dt) - V(t)) from the chunks'
@@ -325,7 +326,7 @@ ALWAYS_INLINE int tri_pressure(sf_sim_t *s, uint32_t t, int advanced, double fv[
         *w = P * (swept_sum(s, t, x0, x1, x2, n1) / 18.0) * 0.5 * (double)ends;
     }
     if (on)
-        for (int d = 0; d < 3; d++) fv[d] = P * n1[d] / 3.0; /* a third to each vertex */
+        for (int d = 0; d < 3; d++) fv[d] = s->p0_third * n1[d]; /* a third to each vertex */
     return on;
 }
 
