@@ -138,6 +138,7 @@ check-c: all $(TEST_BIN) $(INTERNAL_BIN) check-exports check-headers
 	$(INTERNAL_BIN)
 ifneq ($(SANITIZE),1)
 	B=$(B) sh tests/sweep_test.sh
+	B=$(B) sh tests/driver_test.sh
 endif
 
 # Only sf_ symbols may be exported (STYLE.md C11).

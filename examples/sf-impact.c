@@ -24,12 +24,13 @@ int main(int argc, char **argv)
         double x;
         const char *f = argv[i], *a = i + 1 < argc ? argv[i + 1] : "";
         if (!strcmp(f, "--wall")) { c.sim.wall = 1; continue; }
-        if (!num(a, &x)) return usage();
+        const int known = !strcmp(f, "--v0") || !strcmp(f, "--wall-speed") ||
+                          !strcmp(f, "--wall-gap") || !strcmp(f, "--wall-stiffness");
+        if (!known || !num(a, &x)) return flag_error("sf-impact", f, a, known) + usage();
         if (!strcmp(f, "--v0")) c.sim.v0 = x;
         else if (!strcmp(f, "--wall-speed")) c.sim.wall_speed = x;
         else if (!strcmp(f, "--wall-gap")) c.sim.wall_gap = x;
-        else if (!strcmp(f, "--wall-stiffness")) c.sim.wall_stiffness = x;
-        else return usage();
+        else c.sim.wall_stiffness = x;
         i++;
     }
     return run_and_report(&c, "sf-impact");

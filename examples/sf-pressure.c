@@ -29,11 +29,16 @@ int main(int argc, char **argv)
             else if (!strncmp(a, "pulse:", 6) && num(a + 6, &x) && x > 0) {
                 c.sim.pressure_mode = SF_PRESSURE_PULSE;
                 c.sim.pulse_duration = x;
-            } else return usage();
-        } else if (!num(a, &x)) return usage();
-        else if (!strcmp(f, "--p0")) c.sim.p0 = x;
-        else if (!strcmp(f, "--v0")) c.sim.v0 = x;
-        else return usage();
+            } else {
+                fprintf(stderr, "sf-pressure: --mode %s: need all, intact or pulse:T (T > 0)\n", a);
+                return usage();
+            }
+        } else {
+            const int known = !strcmp(f, "--p0") || !strcmp(f, "--v0");
+            if (!known || !num(a, &x)) return flag_error("sf-pressure", f, a, known) + usage();
+            if (!strcmp(f, "--p0")) c.sim.p0 = x;
+            else c.sim.v0 = x;
+        }
         i++;
     }
     return run_and_report(&c, "sf-pressure");

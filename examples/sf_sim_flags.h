@@ -26,6 +26,21 @@ typedef struct run_cfg {
     "  --stop quiet|tmax --quiet-time Q --t-min T --t-max T --progress K\n"                  \
     "  --placement uniform|mindist[:F] (mesh points: Poisson, or min. distance F)\n"
 
+/* FNV-1a of the final state's bytes (positions, velocities, broken flags): two runs
+ * print the same exactly when they end bitwise alike (1 and 2 threads must). */
+static unsigned long long state_fnv(const sf_sim_t *sim)
+{
+    const size_t n = sf_sim_n_nodes(sim), ne = sf_sim_n_springs(sim);
+    const unsigned char *part[3] = {(const unsigned char *)sf_sim_positions(sim, NULL),
+                                    (const unsigned char *)sf_sim_velocities(sim, NULL),
+                                    sf_sim_broken(sim, NULL)};
+    const size_t len[3] = {3 * n * sizeof(double), 3 * n * sizeof(double), ne};
+    unsigned long long h = 1469598103934665603ull;
+    for (int k = 0; k < 3; k++)
+        for (size_t i = 0; i < len[k]; i++) h = (h ^ part[k][i]) * 1099511628211ull;
+    return h;
+}
+
 static double now_s(void)
 {
     struct timespec ts;
@@ -46,50 +61,71 @@ static int num(const char *s, double *out)
     return end != s && *end == 0;
 }
 
-/* Parse one common flag at argv[*i]. Returns 1 if taken, 0 if unknown, -1 if bad. */
+/* Parse one common flag at argv[*i]. Returns 1 if taken, 0 if unknown, -1 if bad (with
+ * a message naming the value and what is accepted; the library checks the ranges of
+ * the model's numbers and names them). */
 static int sim_flag(run_cfg *c, int argc, char **argv, int *i)
 {
     const char *f = argv[*i], *a = *i + 1 < argc ? argv[*i + 1] : NULL;
     double x = 0;
     if (!strcmp(f, "--bending")) { c->sim.bending = 1; return 1; }
-    if (!a) return 0;
-    int ok = 1, isnum = num(a, &x);
-    if (!strcmp(f, "--nodes")) { ok = isnum && x >= 4; c->mesh.n_points = (uint32_t)x; }
-    else if (!strcmp(f, "--seed")) { /* exact 64-bit: sweep seeds exceed 2^53 */
+    if (!a) a = ""; /* the last argument: a flag without its value is reported below */
+    int isnum = num(a, &x), ok = isnum;
+    const char *need = "a number";
+    if (!strcmp(f, "--nodes")) {
+        ok = isnum && x >= 4 && x <= 4294967295.0 && x == (double)(uint32_t)x;
+        need = "an integer >= 4";
+        c->mesh.n_points = ok ? (uint32_t)x : 0;
+    } else if (!strcmp(f, "--seed")) { /* exact 64-bit: sweep seeds exceed 2^53 */
         char *end;
         unsigned long long sd = strtoull(a, &end, 10);
         ok = end != a && *end == 0 && a[0] != '-';
+        need = "an integer >= 0";
         c->mesh.seed = c->sim.seed = (uint64_t)sd;
     }
-    else if (!strcmp(f, "--threads")) { ok = isnum && x >= 0; c->sim.threads = (uint32_t)x; }
-    else if (!strcmp(f, "--steps")) { ok = isnum && x >= 1; c->steps = (unsigned long long)x; }
-    else if (!strcmp(f, "--vtp-every")) { ok = isnum && x >= 0; c->vtp_every = (unsigned long long)x; }
-    else if (!strcmp(f, "--progress")) { ok = isnum && x >= 0; c->progress_every = (unsigned long long)x; }
-    else if (!strcmp(f, "--out")) c->out = a;
-    else if (!strcmp(f, "--eps-c")) { ok = isnum; c->sim.eps_c = x; }
-    else if (!strcmp(f, "--zeta")) { ok = isnum; c->sim.zeta = x; }
-    else if (!strcmp(f, "--gamma")) { ok = isnum; c->sim.gamma = x; }
-    else if (!strcmp(f, "--thickness")) { ok = isnum; c->sim.thickness = x; }
-    else if (!strcmp(f, "--bend-scale")) { ok = isnum; c->sim.bend_scale = x; }
-    else if (!strcmp(f, "--theta-c")) { ok = isnum; c->sim.theta_c = x; }
-    else if (!strcmp(f, "--dt")) { ok = isnum; c->sim.dt = x; }
-    else if (!strcmp(f, "--dt-safety")) { ok = isnum; c->sim.dt_safety = x; }
-    else if (!strcmp(f, "--quiet-time")) { ok = isnum; c->sim.quiet_time = x; }
-    else if (!strcmp(f, "--t-min")) { ok = isnum; c->sim.t_min = x; }
-    else if (!strcmp(f, "--t-max")) { ok = isnum; c->sim.t_max = x; }
+    else if (!strcmp(f, "--threads")) {
+        ok = isnum && x >= 0;
+        need = "a count >= 0 (0: all cores)";
+        c->sim.threads = ok ? (uint32_t)x : 0;
+    } else if (!strcmp(f, "--steps") || !strcmp(f, "--vtp-every") || !strcmp(f, "--progress")) {
+        const int steps = !strcmp(f, "--steps");
+        ok = isnum && x >= steps;
+        need = steps ? "a count >= 1" : "a count >= 0";
+        unsigned long long *k = steps ? &c->steps
+                                : !strcmp(f, "--vtp-every") ? &c->vtp_every : &c->progress_every;
+        *k = ok ? (unsigned long long)x : 0;
+    }
+    else if (!strcmp(f, "--out")) { ok = *a != 0; need = "a directory"; c->out = a; }
+    else if (!strcmp(f, "--eps-c")) c->sim.eps_c = x;
+    else if (!strcmp(f, "--zeta")) c->sim.zeta = x;
+    else if (!strcmp(f, "--gamma")) c->sim.gamma = x;
+    else if (!strcmp(f, "--thickness")) c->sim.thickness = x;
+    else if (!strcmp(f, "--bend-scale")) c->sim.bend_scale = x;
+    else if (!strcmp(f, "--theta-c")) c->sim.theta_c = x;
+    else if (!strcmp(f, "--dt")) c->sim.dt = x;
+    else if (!strcmp(f, "--dt-safety")) c->sim.dt_safety = x;
+    else if (!strcmp(f, "--quiet-time")) c->sim.quiet_time = x;
+    else if (!strcmp(f, "--t-min")) c->sim.t_min = x;
+    else if (!strcmp(f, "--t-max")) c->sim.t_max = x;
     else if (!strcmp(f, "--cross-section")) {
         ok = !strcmp(a, "uniform") || !strcmp(a, "voronoi");
+        need = "uniform or voronoi";
         c->sim.cross_section = strcmp(a, "voronoi") ? SF_CROSS_SECTION_UNIFORM : SF_CROSS_SECTION_VORONOI;
     } else if (!strcmp(f, "--mass")) {
         ok = !strcmp(a, "voronoi") || !strcmp(a, "barycentric");
+        need = "voronoi or barycentric";
         c->sim.mass_rule = strcmp(a, "barycentric") ? SF_MASS_VORONOI : SF_MASS_BARYCENTRIC;
     } else if (!strcmp(f, "--break")) {
         ok = !strcmp(a, "all") || !strcmp(a, "max");
+        need = "all or max";
         c->sim.break_rule = strcmp(a, "max") ? SF_BREAK_ALL : SF_BREAK_MOST_STRAINED;
     } else if (!strcmp(f, "--stop")) {
         ok = !strcmp(a, "quiet") || !strcmp(a, "tmax");
+        need = "quiet or tmax";
         c->sim.stop_rule = strcmp(a, "tmax") ? SF_STOP_QUIET : SF_STOP_TMAX;
     } else if (!strcmp(f, "--placement")) {
+        ok = 1;
+        need = "uniform, mindist or mindist:F";
         if (!strcmp(a, "uniform")) c->mesh.placement = SF_PLACEMENT_UNIFORM;
         else if (!strcmp(a, "mindist")) c->mesh.placement = SF_PLACEMENT_MINDIST;
         else if (!strncmp(a, "mindist:", 8) && num(a + 8, &x)) {
@@ -97,6 +133,8 @@ static int sim_flag(run_cfg *c, int argc, char **argv, int *i)
             c->mesh.min_dist_frac = x;
         } else ok = 0;
     } else if (!strcmp(f, "--thresholds")) {
+        ok = 1;
+        need = "common, uniform:W or weibull:M";
         if (!strcmp(a, "common")) c->sim.threshold_rule = SF_THRESHOLD_COMMON;
         else if (!strncmp(a, "uniform:", 8) && num(a + 8, &x)) {
             c->sim.threshold_rule = SF_THRESHOLD_UNIFORM;
@@ -107,7 +145,17 @@ static int sim_flag(run_cfg *c, int argc, char **argv, int *i)
         } else ok = 0;
     } else return 0;
     (*i)++;
+    if (!ok) fprintf(stderr, "%s %s: need %s\n", f, *a ? a : "(missing)", need);
     return ok ? 1 : -1;
+}
+
+/* A driver's own flag f with value a (may be NULL): a message for an unknown flag or a
+ * value that is not a number; returns 0 (the caller prints the usage). */
+static inline int flag_error(const char *prog, const char *f, const char *a, int known)
+{
+    if (!known) fprintf(stderr, "%s: unknown flag %s\n", prog, f);
+    else fprintf(stderr, "%s: %s %s: need a number\n", prog, f, a && *a ? a : "(missing)");
+    return 0;
 }
 
 static int bar(const sf_progress *p, void *user)
@@ -173,10 +221,11 @@ static int run_and_report(run_cfg *c, const char *name)
     printf("{\"program\":\"%s\",\"nodes\":%zu,\"springs\":%zu,\"broken\":%zu,\"steps\":%llu,"
            "\"dt\":%.6g,\"t_end\":%.6g,\"energy_in\":%.9g,\"energy_balance_error\":%.3g,"
            "\"fragments\":%u,\"dust\":%u,\"mmax_frac\":%.6g,\"m2nd_frac\":%.6g,\"mavg\":%.6g,"
-           "\"threads\":%u,\"mem_bytes_per_node\":%.1f,\"ns_per_spring_step\":%.4g,\"wall_s\":%.3f}\n",
+           "\"threads\":%u,\"state_fnv\":\"%016llx\",\"mem_bytes_per_node\":%.1f,"
+           "\"ns_per_spring_step\":%.4g,\"wall_s\":%.3f}\n",
            name, n, ne, sf_sim_n_broken(sim), (unsigned long long)sf_sim_steps(sim), sf_sim_dt(sim),
            sf_sim_time(sim), ein, ein > 0 ? e.balance_error / ein : 0.0, fs.n_fragments, fs.n_dust,
-           fs.mmax_frac, fs.m2nd_frac, fs.mavg, c->sim.threads,
+           fs.mmax_frac, fs.m2nd_frac, fs.mavg, c->sim.threads, state_fnv(sim),
            (double)sf_sim_memory_bytes(sim) / (double)n,
            1e9 * tstep / ((double)sf_sim_steps(sim) * (double)ne + 1e-300), now_s() - t0);
     sf_frags_free(fr);
