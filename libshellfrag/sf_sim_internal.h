@@ -505,8 +505,8 @@ static inline int sf__sim_drift_only(double *xn, const double *x, const double *
  * force comes in registers: the force loop has it there, and a reload right after its
  * vector store would wait for store forwarding. Returns nonzero if the node diverged: a
  * position NaN or beyond xl (a non-finite velocity makes the position non-finite in this
- * very drift). Used by
- * the separate drift and inside the force loop (one_step), so both give the same bits. */
+ * very drift). Used by the separate drift and inside the force loop (one_step), so both
+ * give the same bits. */
 static inline int sf__sim_drift_node(double *xn, const double *x, double *restrict v,
                                      double fx, double fy, double fz, double a, double dt,
                                      double xl)
