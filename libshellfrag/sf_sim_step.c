@@ -679,10 +679,34 @@ void sf__sim_unload_fresh(sf_sim_t *s)
     s->n_fresh_sp = s->n_fresh_h = 0;
 }
 
+/* What the breaks, the unloading and the deferred drifts of the candidates read and
+ * write (sf__sim_unload_fresh, finish_predrift), all misses at once: with threads most
+ * of it is in the other cores' caches, and one thread does these in turn while the
+ * others wait (N = 23,000, two threads, at the fragmentation's peak: 7.3-8.5 -> 6.2-7.0 us
+ * a step). */
+static void prefetch_candidates(const sf_sim_t *s)
+{
+    for (int b = 0; b < s->nblocks; b++) {
+        const uint32_t *cd = s->cand + s->row[s->blk[b].lo];
+        for (uint32_t k = 0; k < s->blk[b].n_cand; k++) {
+            const uint32_t q = cd[k], i = SF_SI(s, q), j = s->sp[q].j;
+            __builtin_prefetch(SF_X(s, i), 1, 3);
+            __builtin_prefetch(SF_X(s, j), 1, 3);
+            __builtin_prefetch(s->f + 4 * (size_t)i, 1, 3);
+            __builtin_prefetch(s->f + 4 * (size_t)j, 1, 3);
+            __builtin_prefetch(s->v + 3 * (size_t)i, 1, 3);
+            __builtin_prefetch(s->v + 3 * (size_t)j, 1, 3);
+            __builtin_prefetch(s->broken + s->sp[q].ext, 1, 3);
+            __builtin_prefetch(s->k0 + q, 0, 3);
+        }
+    }
+}
+
 /* Break the candidates of this force evaluation: kernel candidates in block (= spring)
  * order, then hinge candidates in hinge order; or only the most strained one. */
 static void apply_breaks(sf_sim_t *s)
 {
+    if (s->nblocks > 1) prefetch_candidates(s);
     if (s->opt.break_rule == SF_BREAK_MOST_STRAINED) {
         uint32_t best = UINT32_MAX;
         double bc = -1;
