@@ -106,6 +106,8 @@ done
 # the separate runs above are minutes apart, and the cores' speeds change within minutes.
 echo "two threads against one, interleaved in one process, N = 23000, undamped (40 turns of 100 steps):"
 $B/bench/sim_threads 23000 100 40 0.005 | sed 's/^/  /'
+echo "the same, fragmenting (v0 = 0.05: the springs break from step ~850 on; 20 turns of 100 steps):"
+$B/bench/sim_threads 23000 100 20 0.05 | sed 's/^/  /'
 # The model's defaults (dashpots zeta = 0.5) and pressure loading, ours only (LAMMPS has
 # neither in this form): what a study's runs cost. The last is a fragmenting pressure run
 # (the default mode intact; its springs start breaking after ~1000 steps).
