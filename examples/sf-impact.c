@@ -26,7 +26,10 @@ int main(int argc, char **argv)
         if (!strcmp(f, "--wall")) { c.sim.wall = 1; continue; }
         const int known = !strcmp(f, "--v0") || !strcmp(f, "--wall-speed") ||
                           !strcmp(f, "--wall-gap") || !strcmp(f, "--wall-stiffness");
-        if (!known || !num(a, &x)) return flag_error("sf-impact", f, a, known) + usage();
+        if (!known || !num(a, &x)) {
+            flag_error("sf-impact", f, a, known);
+            return usage();
+        }
         if (!strcmp(f, "--v0")) c.sim.v0 = x;
         else if (!strcmp(f, "--wall-speed")) c.sim.wall_speed = x;
         else if (!strcmp(f, "--wall-gap")) c.sim.wall_gap = x;

@@ -35,7 +35,10 @@ int main(int argc, char **argv)
             }
         } else {
             const int known = !strcmp(f, "--p0") || !strcmp(f, "--v0");
-            if (!known || !num(a, &x)) return flag_error("sf-pressure", f, a, known) + usage();
+            if (!known || !num(a, &x)) {
+                flag_error("sf-pressure", f, a, known);
+                return usage();
+            }
             if (!strcmp(f, "--p0")) c.sim.p0 = x;
             else c.sim.v0 = x;
         }

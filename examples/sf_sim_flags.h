@@ -84,13 +84,13 @@ static int sim_flag(run_cfg *c, int argc, char **argv, int *i)
         c->mesh.seed = c->sim.seed = (uint64_t)sd;
     }
     else if (!strcmp(f, "--threads")) {
-        ok = isnum && x >= 0;
-        need = "a count >= 0 (0: all cores)";
+        ok = isnum && x >= 0 && x <= 65535; /* the cast below needs a bound */
+        need = "a count from 0 to 65535 (0: all cores)";
         c->sim.threads = ok ? (uint32_t)x : 0;
     } else if (!strcmp(f, "--steps") || !strcmp(f, "--vtp-every") || !strcmp(f, "--progress")) {
         const int steps = !strcmp(f, "--steps");
-        ok = isnum && x >= steps;
-        need = steps ? "a count >= 1" : "a count >= 0";
+        ok = isnum && x >= steps && x <= 1e18;
+        need = steps ? "a count from 1 to 1e18" : "a count from 0 to 1e18";
         unsigned long long *k = steps ? &c->steps
                                 : !strcmp(f, "--vtp-every") ? &c->vtp_every : &c->progress_every;
         *k = ok ? (unsigned long long)x : 0;
@@ -149,13 +149,12 @@ static int sim_flag(run_cfg *c, int argc, char **argv, int *i)
     return ok ? 1 : -1;
 }
 
-/* A driver's own flag f with value a (may be NULL): a message for an unknown flag or a
- * value that is not a number; returns 0 (the caller prints the usage). */
-static inline int flag_error(const char *prog, const char *f, const char *a, int known)
+/* A driver's own flag f with value a (may be NULL): the message for an unknown flag or
+ * a value that is not a number (the caller then prints the usage). */
+static inline void flag_error(const char *prog, const char *f, const char *a, int known)
 {
     if (!known) fprintf(stderr, "%s: unknown flag %s\n", prog, f);
     else fprintf(stderr, "%s: %s %s: need a number\n", prog, f, a && *a ? a : "(missing)");
-    return 0;
 }
 
 static int bar(const sf_progress *p, void *user)

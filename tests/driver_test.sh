@@ -94,6 +94,8 @@ rejects "negative P0" "p0=-1" sf-pressure --nodes 1500 --seed 3 --p0 -1 --steps 
 rejects "too few nodes" "--nodes 2: need an integer >= 4" sf-impact --nodes 2 --v0 0.1
 rejects "a flag without its value" "--steps (missing)" sf-impact --nodes 1500 --steps
 rejects "a threshold rule" "--thresholds weibull:x" sf-impact --nodes 1500 --thresholds weibull:x
+rejects "too many threads" "--threads 1e12" sf-impact --nodes 1500 --threads 1e12
+rejects "too many steps" "--steps 1e30" sf-impact --nodes 1500 --steps 1e30
 
 [ $fails = 0 ] && echo "driver_test: all passed" || echo "driver_test: $fails failed"
 [ $fails = 0 ]
