@@ -99,7 +99,7 @@ int sf__sim_partition(sf_sim_t *s, const uint32_t *bnd)
         (s->ghosts && (sf__sim_ghost_keys(s, bnd, cross, m, &keys, &nk) || nk > s->gcap ||
                        !(ex = sf__sim_ghost_exports(s, keys, nk)) ||
                        reserve(&s->in_g, &s->cap_in_g, m))) ||
-        reserve(&s->in_sp, &s->cap_in_sp, m) ||
+        reserve(&s->in_sp, &s->cap_in_sp, m) || reserve(&s->icand, &s->cap_icand, m) ||
         (!s->ghosts && reserve(&s->rem, &s->cap_rem, 2 * (size_t)m))) {
         free(ex);
         free(keys);

@@ -22,7 +22,8 @@ void sf_sim_free(sf_sim_t *s)
     void *p[] = {s->node_arena, s->xpub, s->defer, s->fd, s->m, s->x0, s->dloss, s->row, s->sp, s->sg,
                  s->k0, s->eps_th, s->c, s->int_of, s->cand, s->broken, s->hinge_of, s->sp_tri,
                  s->tri, s->tri_sp, s->tri_on, s->tri_wc, s->whead, s->vol_c, s->sp_on, s->hv, s->hs, s->hk, s->hth0, s->h_on, s->hcand, s->blk,
-                 s->in_sp, s->cross, s->rem, s->ex, s->in_g, s->vgh, s->claim, s->flag, s->log, s->fresh_sp, s->fresh_h, s->out_dir, s->pvd_times, s->pvd_steps};
+                 s->in_sp, s->icand, s->cross, s->rem, s->ex, s->in_g, s->vgh, s->claim, s->flag, s->log, s->fresh_sp, s->fresh_h, s->out_dir, s->pvd_times, s->pvd_steps};
+    for (int b = 0; s->blk && b < s->nblocks; b++) free(s->blk[b].bk);
     for (size_t i = 0; i < sizeof p / sizeof p[0]; i++) free(p[i]);
     sf__sim_pbound_free(&s->pb);
     free(s);
@@ -477,6 +478,8 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
     s->fused_ok = !s->nh && !(opt->p0 > 0);
     s->fuse_unloaded = 1;
     s->kick_ahead = 1;
+    s->own_breaks = 1;
+    s->bk_max = UINT32_MAX;
     s->prefetch = n >= SF__PREFETCH_ALL_NODES ? 2 : n >= SF__PREFETCH_NODES;
     s->kick_chunk = s->nthreads > 1 ? UINT32_MAX : SF__KICK_CHUNK; /* see SF__KICK_CHUNK */
     s->balance_window = SF__BALANCE_FIRST;

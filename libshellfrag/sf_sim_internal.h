@@ -98,6 +98,12 @@ typedef struct sf__block {
     uint32_t diverged; /* the last drift left a node non-finite or beyond x_limit */
     uint32_t pre_bad;  /* the same for the drifts done inside the force loop */
     double busy;       /* seconds in the force phase since the last re-partition */
+    /* its breaks done by its own thread (sf_sim_breaks.c): the incoming springs that are
+     * candidates (their positions in in_sp, at s->icand + in_lo), the strain and energy
+     * of each of its candidates for thread 0's booking, whether that buffer could not
+     * grow (thread 0 then does the block's part) */
+    uint32_t n_icand, bk_cap, bk_undone;
+    double *bk; /* [bk_cap][2] */
 } sf__block;
 
 /* The threaded pressure's boundary nodes (those with a triangle whose lowest vertex is
@@ -140,6 +146,8 @@ typedef struct sf__step_plan {
     int pre, drifted, fused;
     int ahead; /* not fused: the kick pass also drifts ahead (one_step, block_kick_ahead) */
     int compact; /* a compaction first (its buffers ready in s->cp) */
+    int own_breaks; /* each block's thread unloads and drifts its candidates' ends
+                       (sf__sim_block_breaks) */
 } sf__step_plan;
 
 struct sf_sim {
@@ -246,6 +254,8 @@ struct sf_sim {
     sf__block *blk;    /* [nblocks] */
     uint32_t *in_sp;   /* incoming cross springs of all blocks */
     size_t cap_in_sp;
+    uint32_t *icand; /* each block's incoming candidates (sf__block n_icand) */
+    size_t cap_icand;
     /* the cross springs of the partition (far end in a later block), in spring order:
      * a re-partition works on these lists, not on all springs (sf_sim_balance.c) */
     uint32_t *cross, n_cross;
@@ -289,6 +299,7 @@ struct sf_sim {
     int predrift_bad;  /* and a node diverged in that drift: the next step reports it */
     uint64_t fused_steps; /* steps run with the kick fused (for the tests) */
     uint64_t ahead_steps; /* steps whose kick pass drifted ahead (for the tests) */
+    uint64_t own_steps;   /* steps whose blocks did their own breaks (for the tests) */
     uint64_t n_broken;
     double w_press, e_broken, t_last_break;
 
@@ -302,6 +313,9 @@ struct sf_sim {
     int forces_valid, fused_ok;
     int fuse_unloaded; /* steps fuse their kick once a pulse has ended (1; tests: 0) */
     int kick_ahead;    /* unfused steps' kick pass drifts ahead (1; tests: 0) */
+    int own_breaks;    /* the blocks' threads do their breaks' share (1; tests: 0) */
+    uint32_t bk_max;   /* the largest sf__block bk buffer (UINT32_MAX; tests: 0, so that
+                          thread 0 does each block's share, as when it cannot grow) */
     int simd;          /* 1: the AVX2 spring kernel (chosen at build time by the CPU) */
     int prefetch;      /* the AVX2 kernels prefetch the far ends: 0 no, 1 two springs of
                           four, 2 all four (SF__PREFETCH_NODES, SF__PREFETCH_ALL_NODES) */
@@ -383,11 +397,12 @@ void sf__sim_volume_sums(sf_sim_t *s);
 uint32_t sf__sim_rows_avx2(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkick,
                            int predrift);
 /* The incoming springs of block B four at a time, undamped: f_j -= g d for our node j,
- * candidates' j flagged (predrift), bitwise as the scalar loop of block_springs; returns
+ * candidates' j flagged and listed (predrift: sf__sim_icand), bitwise as the scalar loop
+ * of block_springs; returns
  * the index into in_sp where it stopped (the last < 4 are left to the scalar loop). */
-uint32_t sf__sim_incoming_avx2(sf_sim_t *s, const sf__block *B, int predrift);
+uint32_t sf__sim_incoming_avx2(sf_sim_t *s, sf__block *B, int predrift);
 /* The same with the dashpots (fd_j and f_j), with ghosts only. */
-uint32_t sf__sim_incoming_damped_avx2(sf_sim_t *s, const sf__block *B, int predrift);
+uint32_t sf__sim_incoming_damped_avx2(sf_sim_t *s, sf__block *B, int predrift);
 /* The same for the damped loop (dashpots): f and fd as the scalar loop, then the fused
  * damped kick (and drift) when hkick != 0. */
 uint32_t sf__sim_rows_damped_avx2(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkick,
@@ -478,6 +493,16 @@ void sf__sim_compact_end(sf_sim_t *s);
  * (build, checkpoint load). */
 void sf__sim_springs_changed(sf_sim_t *s);
 void sf__sim_unload_fresh(sf_sim_t *s);
+/* The first half kick and drift of a deferred node (sf_sim_step.c); nonzero if it
+ * diverged. */
+int sf__sim_drift_deferred(sf_sim_t *s, uint32_t i);
+/* A break's bookkeeping (sf_sim_breaks.c): the energy it carried away, its record, the
+ * log. */
+void sf__sim_book_break(sf_sim_t *s, uint32_t q, double strain, double energy);
+/* Breaks by the blocks' own threads (sf_sim_breaks.c): block B's unloading and deferred
+ * drifts right after its force loop, then thread 0's booking of all, in order. */
+void sf__sim_block_breaks(sf_sim_t *s, sf__block *B);
+void sf__sim_book_block_breaks(sf_sim_t *s);
 /* x -> the caller's xpub, and back (after the caller's positions were set or loaded). */
 void sf__sim_publish(sf_sim_t *s);
 void sf__sim_unpublish(sf_sim_t *s);
@@ -541,6 +566,13 @@ static inline void sf__sim_defer_pair(uint8_t *defer, uint32_t i, uint32_t j, ui
 {
     defer[i] = 1;
     if (j < hi) defer[j] = 1;
+}
+
+/* An incoming spring (in_sp[p]) of block B found a candidate (predrift): listed for the
+ * block's own breaks (sf__sim_block_breaks). */
+static inline void sf__sim_icand(const sf_sim_t *s, sf__block *B, uint32_t p)
+{
+    s->icand[B->in_lo + B->n_icand++] = p;
 }
 
 #endif

@@ -380,7 +380,7 @@ __attribute__((target("avx2"))) uint32_t sf__sim_rows_avx2(sf_sim_t *s, sf__bloc
  * each adds only the reaction -g d to its node j, in list (= spring) order. About 700
  * of the 69,000 springs at N = 23,000 with two threads, but scalar they cost ~6% of a
  * thread's step (a scalar sqrt and divide each). */
-__attribute__((target("avx2"))) uint32_t sf__sim_incoming_avx2(sf_sim_t *s, const sf__block *B,
+__attribute__((target("avx2"))) uint32_t sf__sim_incoming_avx2(sf_sim_t *s, sf__block *B,
                                                               int predrift)
 {
     const double *restrict x = s->x;
@@ -403,7 +403,10 @@ __attribute__((target("avx2"))) uint32_t sf__sim_incoming_avx2(sf_sim_t *s, cons
         if (predrift && __builtin_expect(brk != 0, 0)) {
             const uint32_t j4[4] = {j0, j1, j2, j3};
             for (int k = 0; k < 4; k++)
-                if (brk >> k & 1) s->defer[j4[k] / 4] = 1;
+                if (brk >> k & 1) {
+                    s->defer[j4[k] / 4] = 1;
+                    sf__sim_icand(s, B, p + (uint32_t)k);
+                }
         }
         /* f_j -= g d: add_pair's second half (j is always ours here) */
         add_pair(f, j0, j0, 0, _mm256_mul_pd(_mm256_permute4x64_pd(g, 0x00), d0), 2);
@@ -577,7 +580,7 @@ AVX2 uint32_t rows_damped(sf_sim_t *s, sf__block *B, uint32_t *cand, double hkic
  * (= spring) order, bitwise as the scalar loop of block_springs. Scalar, these ~700
  * springs (N = 23,000, two threads) took 34 us of a 250 us block. */
 __attribute__((target("avx2"))) uint32_t sf__sim_incoming_damped_avx2(sf_sim_t *s,
-                                                                     const sf__block *B,
+                                                                     sf__block *B,
                                                                      int predrift)
 {
     const double *restrict x = s->x, *restrict c = s->c;
@@ -616,7 +619,10 @@ __attribute__((target("avx2"))) uint32_t sf__sim_incoming_damped_avx2(sf_sim_t *
         if (predrift && __builtin_expect(brk != 0, 0)) {
             const uint32_t j4[4] = {j0, j1, j2, j3};
             for (int k = 0; k < 4; k++)
-                if (brk >> k & 1) s->defer[j4[k] / 4] = 1;
+                if (brk >> k & 1) {
+                    s->defer[j4[k] / 4] = 1;
+                    sf__sim_icand(s, B, p + (uint32_t)k);
+                }
         }
 #define SF_LANE(e) _mm256_permute4x64_pd(g, 0x55 * (e)), _mm256_permute4x64_pd(gd, 0x55 * (e))
         damped_pair(f, fd, j0, j0, 0, SF_LANE(0), d0, 2); /* f_j, fd_j only */
@@ -662,13 +668,13 @@ uint32_t sf__sim_rows_damped_avx2(sf_sim_t *s, sf__block *B, uint32_t *cand, dou
     return 0;
 }
 
-uint32_t sf__sim_incoming_avx2(sf_sim_t *s, const sf__block *B, int predrift)
+uint32_t sf__sim_incoming_avx2(sf_sim_t *s, sf__block *B, int predrift)
 {
     (void)s; (void)predrift;
     return B->in_lo;
 }
 
-uint32_t sf__sim_incoming_damped_avx2(sf_sim_t *s, const sf__block *B, int predrift)
+uint32_t sf__sim_incoming_damped_avx2(sf_sim_t *s, sf__block *B, int predrift)
 {
     (void)s; (void)predrift;
     return B->in_lo;

@@ -90,6 +90,7 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
     const uint32_t lo = B->lo, hi = B->hi;
     uint32_t *restrict cand = s->cand + row[lo];
     uint32_t nc = 0;
+    B->n_icand = 0;
     /* f of the block is zero here: the drift used it up (sf__sim_compute_forces clears
      * it when there was no drift) */
     if (fd)
@@ -110,7 +111,10 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
         double g = sg[q >> 2].k[q & 3] * (r - sg[q >> 2].l0[q & 3]) / r;
         /* a break candidate of the lower block's rows (the same operations give the
          * same r): our endpoint j must not drift ahead either */
-        if (predrift && __builtin_expect(r > sg[q >> 2].lc[q & 3], 0)) defer[j] = 1;
+        if (predrift && __builtin_expect(r > sg[q >> 2].lc[q & 3], 0)) {
+            defer[j] = 1;
+            sf__sim_icand(s, B, p);
+        }
         if (damped) {
             /* v_i: another block's node, which its owner may be kicking: its ghost copy */
             const double *vi = s->ghosts ? s->vgh + 3 * (size_t)(s->in_g[p] / 4 - s->n) : v + 3 * i;
@@ -621,15 +625,7 @@ static void break_spring(sf_sim_t *s, uint32_t q)
     sf__spring *p = s->sp + q;
     if (SF_SK(s, q) == 0 && s->broken[p->ext]) return;
     double r, eps = spring_strain(s, q, &r);
-    s->e_broken += 0.5 * SF_SK(s, q) * (r - SF_SL0(s, q)) * (r - SF_SL0(s, q));
-    SF_SK(s, q) = 0;
-    SF_SLC(s, q) = INFINITY;
-    if (s->c) s->c[q] = 0;
-    if (s->sp_on) s->sp_on[q] = 0;
-    s->broken[p->ext] = 1;
-    s->n_broken++;
-    s->t_last_break = s->t;
-    if (sf__sim_log_push(s, p->ext, eps)) s->oom = 1;
+    sf__sim_book_break(s, q, eps, 0.5 * SF_SK(s, q) * (r - SF_SL0(s, q)) * (r - SF_SL0(s, q)));
     if (push_u32(&s->fresh_sp, &s->n_fresh_sp, &s->cap_fresh_sp, q)) s->oom = 1;
     /* A hinge goes with any of its five springs: once a wing is cut its triangle can
      * collapse, and the hinge force (~1/height) would make the integration unstable. */
@@ -934,7 +930,7 @@ static void block_drift(sf_sim_t *s, int b)
 /* The first half kick and drift of a node the force loop did not drift ahead (a break
  * candidate's endpoint), with the forces as the breaks left them, into xn; nonzero if it
  * diverged. Each flagged node once: the flag is cleared. */
-static int drift_deferred(sf_sim_t *s, uint32_t i)
+int sf__sim_drift_deferred(sf_sim_t *s, uint32_t i)
 {
     if (!s->defer[i]) return 0;
     s->defer[i] = 0;
@@ -955,9 +951,9 @@ static int drift_deferred(sf_sim_t *s, uint32_t i)
 
 /* After a force loop that drifted ahead (one_step, predrift) and the breaks: the
  * deferred nodes (endpoints of the candidates, in any order: each node's drift is its
- * own) drift too, then xn becomes x. A divergence in these drifts belongs to the next
- * step, which reports it. */
-static void finish_predrift(sf_sim_t *s)
+ * own) drift too, unless the blocks' threads did (own_breaks), then xn becomes x. A
+ * divergence in these drifts belongs to the next step, which reports it. */
+static void finish_predrift(sf_sim_t *s, int own_breaks)
 {
     int bad = 0;
     for (int b = 0; b < s->nblocks; b++) {
@@ -965,8 +961,9 @@ static void finish_predrift(sf_sim_t *s)
         const uint32_t *cd = s->cand + s->row[B->lo];
         bad |= (int)B->pre_bad;
         B->pre_bad = 0;
-        for (uint32_t k = 0; k < B->n_cand; k++)
-            bad |= drift_deferred(s, SF_SI(s, cd[k])) | drift_deferred(s, s->sp[cd[k]].j);
+        for (uint32_t k = 0; k < B->n_cand && !own_breaks; k++)
+            bad |= sf__sim_drift_deferred(s, SF_SI(s, cd[k])) |
+                   sf__sim_drift_deferred(s, s->sp[cd[k]].j);
     }
     s->predrift_bad = bad;
     if (s->ghosts) { /* in place, but for the ghosts: the next step fetches them */
@@ -1116,6 +1113,7 @@ static void step_part(sf_sim_t *s, int t, const sf__step_plan *p)
     while ((b = take_block(s, PHASE_FORCES, t, &k)) >= 0) {
         const double t0 = T > 1 ? omp_get_wtime() : 0;
         block_forces(s, b, p->hkick, p->pre);
+        if (p->own_breaks) sf__sim_block_breaks(s, s->blk + b);
         if (tris) pressure_tris(s, s->blk + b);
         if (T > 1) s->blk[b].busy += omp_get_wtime() - t0; /* for sf__sim_balance */
     }
@@ -1256,8 +1254,14 @@ static int one_step(sf_sim_t *s, int predrift)
      * (team_steps), else a parallel region of its own. Each thread does its own share of
      * the blocks, then the others' leftovers (take_block; which thread does a block
      * changes no result). */
+    /* with ghosts (no block reads another's nodes in place) each block's thread unloads
+     * and drifts the ends of its candidates as soon as its force loop is done, and
+     * thread 0 only books the breaks after the step (sf_sim_breaks.c) */
+    const int own_breaks = pre && s->ghosts && s->nblocks > 1 && s->own_breaks &&
+                           s->opt.break_rule != SF_BREAK_MOST_STRAINED;
+    s->own_steps += (uint64_t)own_breaks;
     reset_claims(s);
-    const sf__step_plan plan = {hkick, pre, drifted, fused, ahead, compact};
+    const sf__step_plan plan = {hkick, pre, drifted, fused, ahead, compact, own_breaks};
     if (s->team) {
         team_step(s, &plan);
     } else {
@@ -1268,9 +1272,10 @@ static int one_step(sf_sim_t *s, int predrift)
     s->ghosts_staged = 0; /* the blocks fetched what the last step staged */
     /* a diverged state gets no forces, breaks or energy bookings: they would be inf/NaN */
     if (any_diverged(s)) return diverged_error(s);
-    if (fused) serial_forces(s, 1);
+    if (own_breaks) sf__sim_book_block_breaks(s);
+    else if (fused) serial_forces(s, 1);
     sf__sim_unload_fresh(s);
-    if (pre || ahead) finish_predrift(s);
+    if (pre || ahead) finish_predrift(s, own_breaks);
     s->predrifted = pre || ahead;
     return SF_OK;
 }

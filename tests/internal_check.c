@@ -577,6 +577,66 @@ START_TEST(kick_ahead_same_bits)
 }
 END_TEST
 
+/* The break logs of two simulations, bitwise alike. */
+static void assert_same_log(const sf_sim_t *a, const sf_sim_t *b)
+{
+    const size_t nb = sf_sim_n_broken(a);
+    sf_sim_break *la = malloc(sizeof *la * (nb + 1)), *lb = malloc(sizeof *lb * (nb + 1));
+    ck_assert(la && lb);
+    size_t na = 0, nbb = 0;
+    ck_assert_int_eq(sf_sim_copy_breaks(a, la, nb, &na), SF_OK);
+    ck_assert_int_eq(sf_sim_copy_breaks(b, lb, nb, &nbb), SF_OK);
+    ck_assert_uint_eq(na, nb);
+    ck_assert_uint_eq(nbb, nb);
+    ck_assert(memcmp(la, lb, sizeof *la * nb) == 0);
+    free(la);
+    free(lb);
+}
+
+/* With threads (and ghosts) each block's thread unloads and drifts its nodes after the
+ * breaks of a step that drifts ahead, and thread 0 books them (sf_sim_breaks.c):
+ * bitwise the serial way (own_breaks = 0) and one thread: positions, velocities, broken
+ * springs, the ledger, the break log; two and three threads, with and without dashpots,
+ * with thread 0 doing every block's share (bk_max = 0, as when a block's buffer cannot
+ * grow); a slow impact and one that breaks most springs at once. */
+START_TEST(own_breaks_same_bits)
+{
+    sf_mesh_t *m = mesh_n(3000, 79);
+    sf_sim_options o;
+    ck_assert_int_eq(SF_SIM_OPTIONS_DEFAULT(&o), SF_OK);
+    /* 0.1: breaks over many steps; 1: most springs at once (a node's unloads then come
+     * from both its incoming and its own candidates) */
+    o.v0 = _i >> 3 ? 1.0 : 0.1;
+    o.zeta = (_i >> 1 & 1) ? 0.5 : 0.0;
+    o.threads = 2 + (_i & 1);
+    sf_sim_t *a = NULL, *b = NULL, *c = NULL;
+    ck_assert_int_eq(sf_sim_create(&a, m, &o), SF_OK);
+    ck_assert_int_eq(sf_sim_create(&b, m, &o), SF_OK);
+    o.threads = 1;
+    ck_assert_int_eq(sf_sim_create(&c, m, &o), SF_OK);
+    b->own_breaks = 0;
+    if (_i >> 2 & 1) a->bk_max = 0;
+    const int calls = 8, steps = 60;
+    for (int call = 0; call < calls; call++) {
+        ck_assert_int_eq(sf_sim_step(a, steps), SF_OK);
+        ck_assert_int_eq(sf_sim_step(b, steps), SF_OK);
+        ck_assert_int_eq(sf_sim_step(c, steps), SF_OK);
+        assert_same_state(a, b);
+        assert_same_state(a, c);
+    }
+    ck_assert_uint_gt(sf_sim_n_broken(a), 100);
+    assert_same_log(a, b);
+    assert_same_log(a, c);
+    /* every step of a call but its last drifts ahead */
+    if (a->ghosts) ck_assert_uint_eq(a->own_steps, (uint64_t)calls * (steps - 1));
+    ck_assert_uint_eq(b->own_steps + c->own_steps, 0);
+    sf_sim_free(a);
+    sf_sim_free(b);
+    sf_sim_free(c);
+    sf_mesh_free(m);
+}
+END_TEST
+
 /* The volume form of the pressure work needs a closed oriented surface: a tetrahedron's
  * four outward faces are one (the work then P0 (V - V0), and the swept volumes' sum to
  * rounding), three of them are not, nor are four faces with one turned inward (both:
@@ -1063,6 +1123,7 @@ int main(void)
     tcase_add_loop_test(c, pressure_work_intact_after_breaks, 0, 2);
     tcase_add_loop_test(c, pulse_ended_fuses, 0, 4);
     tcase_add_loop_test(c, kick_ahead_same_bits, 0, 12);
+    tcase_add_loop_test(c, own_breaks_same_bits, 0, 16);
     tcase_add_test(c, pressure_volume_needs_closed_surface);
     tcase_add_test(c, balance_follows_speeds);
     tcase_add_test(c, balance_windows_grow);
