@@ -198,16 +198,27 @@ void sf__sim_balance(sf_sim_t *s)
     /* move each boundary halfway to the spring count the speeds ask for (measurements
      * of 50 steps are noisy), and only if some boundary moves by 0.2% of the springs
      * and it pays: halfway saves about half of the time the slowest block kept the
-     * others waiting in the last window (its busy time above the mean; scaled to
-     * SF__BALANCE_EVERY steps for the shorter first windows), which must
-     * exceed what the last re-partition took (one pass over all springs, then the
-     * cross springs only: in a step ~0.15 ms at N = 23,000, one or two steps' time;
-     * ~2 ms at 10^6, a quarter step) */
+     * others waiting in a window (its busy time above the mean; scaled to
+     * SF__BALANCE_EVERY steps for the shorter first windows). Summed over the windows
+     * since the last move while the same block was the slowest (an imbalance the
+     * host's core speeds keep; noise changes the slowest block), it must exceed what
+     * the last re-partition took (one pass over all springs, then the cross springs
+     * only: in a step ~0.15-0.2 ms at N = 23,000, one or two steps' time; ~2 ms at
+     * 10^6, a quarter step). With one window's saving alone a thread 10 us a step
+     * slower (of ~90 at N = 23,000, two threads) was left so for 1,000 steps; fresh
+     * fragmenting runs in one process taking turns: 0-4.6% faster. */
     double max_busy = 0, mean_busy = 0;
+    int slow = 0;
     for (int b = 0; ok && b < nb; b++) {
-        if (s->blk[b].busy > max_busy) max_busy = s->blk[b].busy;
+        if (s->blk[b].busy > max_busy) {
+            max_busy = s->blk[b].busy;
+            slow = b;
+        }
         mean_busy += s->blk[b].busy / nb;
     }
+    if (slow != s->balance_slow) s->balance_debt = 0;
+    s->balance_slow = slow;
+    if (ok) s->balance_debt += 0.5 * (max_busy - mean_busy) * per_window;
     int moved = 0;
     if (ok) {
         const double active = (double)s->row[s->n]; /* not the tail (sf_sim_compact.c) */
@@ -225,9 +236,12 @@ void sf__sim_balance(sf_sim_t *s)
         for (int b = nb - 1; b > 0 && bnd[b] >= bnd[b + 1]; b--) bnd[b] = bnd[b + 1] - 1;
     }
     /* out of memory (or of ghost slots): the old one stays */
-    if (moved && 0.5 * (max_busy - mean_busy) * per_window > s->part_cost) {
+    if (moved && s->balance_debt > s->part_cost) {
         const double t0 = omp_get_wtime();
-        if (sf__sim_partition(s, bnd) == SF_OK) s->part_cost = omp_get_wtime() - t0;
+        if (sf__sim_partition(s, bnd) == SF_OK) {
+            s->part_cost = omp_get_wtime() - t0;
+            s->balance_debt = 0;
+        }
     }
     for (int b = 0; b < nb; b++) s->blk[b].busy = 0;
     free(bnd);

@@ -162,6 +162,9 @@ struct sf_sim {
     uint32_t balance_window; /* steps between checks: SF__BALANCE_FIRST, doubling up to
                                 SF__BALANCE_EVERY */
     double part_cost;       /* seconds the last re-partition by sf__sim_balance took */
+    double balance_debt;    /* seconds a re-partition would have saved since the last one,
+                               while the same block (balance_slow) was the slowest */
+    int balance_slow;
     atomic_uint *claim; /* [3][nthreads] blocks taken of each thread's share, per phase */
     /* the step team (sf_sim_step.c, team_steps): a parallel region over many steps in
      * which thread 0 runs the loop and starts each step's parallel part with flag[0]

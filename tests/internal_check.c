@@ -850,6 +850,16 @@ END_TEST
 /* A block whose thread took twice as long per spring gets fewer springs: halfway from
  * the equal split (1/2 of the springs) to the split the speeds ask for (1/3); and only
  * when the imbalance costs more than a re-partition. */
+/* A window of the steady balance: each step's busy times b0, b1 (seconds). */
+static void balance_window(sf_sim_t *s, double b0, double b1)
+{
+    for (int k = 0; k < SF__BALANCE_EVERY; k++) {
+        s->blk[0].busy = b0;
+        s->blk[1].busy = b1;
+        sf__sim_balance(s);
+    }
+}
+
 START_TEST(balance_follows_speeds)
 {
     sf_mesh_t *m = mesh_n(3000, 37);
@@ -874,22 +884,23 @@ START_TEST(balance_follows_speeds)
         sf__sim_balance(s);
     }
     ck_assert_uint_eq(s->blk[1].lo, lo1);
-    /* block 1 half again as slow: no move while the wait it caused is worth less than
-     * the last re-partition took, a move once it is worth more */
+    /* one block half again as slow as the other: no move while the waits it caused
+     * since the last move are worth less than the last re-partition took (a window's
+     * are worth an eighth of it), nor while the slow block changes; a move once they
+     * are worth more */
     const double cost = s->part_cost;
     ck_assert(cost > 0);
-    for (int k = 0; k < SF__BALANCE_EVERY; k++) {
-        s->blk[0].busy = cost;
-        s->blk[1].busy = 1.5 * cost;
-        sf__sim_balance(s);
-    }
+    for (int w = 0; w < 20; w++) balance_window(s, (w & 1) ? cost : 1.5 * cost, (w & 1) ? 1.5 * cost : cost);
     ck_assert_uint_eq(s->blk[1].lo, lo1);
-    for (int k = 0; k < SF__BALANCE_EVERY; k++) {
-        s->blk[0].busy = 100 * cost;
-        s->blk[1].busy = 150 * cost;
-        sf__sim_balance(s);
-    }
-    ck_assert_uint_gt(s->blk[1].lo, lo1);
+    for (int w = 0; w < 7; w++) balance_window(s, cost, 1.5 * cost);
+    ck_assert_uint_eq(s->blk[1].lo, lo1);
+    for (int w = 0; w < 2; w++) balance_window(s, cost, 1.5 * cost);
+    ck_assert_uint_gt(s->blk[1].lo, lo1); /* fewer springs for block 1 */
+    assert_partition_consistent(s);
+    /* worth more in one window: a move at once */
+    const uint32_t lo2 = s->blk[1].lo;
+    balance_window(s, 150 * s->part_cost, 100 * s->part_cost);
+    ck_assert_uint_lt(s->blk[1].lo, lo2);
     assert_partition_consistent(s);
     sf_sim_free(s);
     sf_mesh_free(m);
