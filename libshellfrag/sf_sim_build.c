@@ -22,7 +22,7 @@ void sf_sim_free(sf_sim_t *s)
     void *p[] = {s->node_arena, s->xpub, s->defer, s->fd, s->m, s->x0, s->dloss, s->row, s->sp, s->sg,
                  s->k0, s->eps_th, s->c, s->int_of, s->cand, s->broken, s->hinge_of, s->sp_tri,
                  s->tri, s->tri_sp, s->tri_on, s->tri_wc, s->whead, s->vol_c, s->sp_on, s->hv, s->hs, s->hk, s->hth0, s->h_on, s->hcand, s->blk,
-                 s->in_sp, s->icand, s->cross, s->rem, s->ex, s->in_g, s->vgh, s->claim, s->flag, s->log, s->fresh_sp, s->fresh_h, s->out_dir, s->pvd_times, s->pvd_steps};
+                 s->in_sp, s->icand, s->cross, s->rem, s->ex, s->in_g, s->claim, s->flag, s->log, s->fresh_sp, s->fresh_h, s->out_dir, s->pvd_times, s->pvd_steps};
     for (int b = 0; s->blk && b < s->nblocks; b++) free(s->blk[b].bk);
     for (size_t i = 0; i < sizeof p / sizeof p[0]; i++) free(p[i]);
     sf__sim_pbound_free(&s->pb);
@@ -234,10 +234,6 @@ static int ghost_capacity(sf_sim_t *s)
     s->gcap = (uint32_t)cap;
     s->ex = malloc(sizeof *s->ex * s->gcap);
     if (!s->ex) return SF_ENOMEM;
-    if (s->c) { /* the ghosts' velocities, as their positions' slots and staging */
-        s->vgh = calloc(9 * (size_t)s->gcap, sizeof *s->vgh);
-        if (!s->vgh) return SF_ENOMEM;
-    }
     return SF_OK;
 }
 
@@ -248,12 +244,16 @@ static int ghost_capacity(sf_sim_t *s)
  * are 32-byte aligned for the SIMD kernel. xn is x itself with one thread and with
  * ghosts (s->xn): only threads without ghosts need the second buffer. With ghosts x
  * has s->gcap ghost slots and two staging halves after the n nodes, f the ghost slots
- * (sf_sim_ghost.c). */
+ * (sf_sim_ghost.c), and with the dashpots v too, as x (s->vgh): so a far end's velocity
+ * is at the same index as its position, own node or ghost, with no test (the damped
+ * kernel with ghosts: N = 23,000, two threads, ~11% more CPU in it than with one
+ * thread before). */
 static int node_arena(sf_sim_t *s)
 {
     const size_t n = s->n, g = s->gcap;
-    const int xn = s->nthreads > 1 && !s->ghosts;
-    const size_t len[5] = {4 * (n + 3 * g), xn ? 4 * n : 0, 3 * n, 4 * (n + g), n};
+    const int xn = s->nthreads > 1 && !s->ghosts, vg = s->ghosts && s->c;
+    const size_t len[5] = {4 * (n + 3 * g), xn ? 4 * n : 0, 3 * (n + (vg ? 3 * g : 0)),
+                           4 * (n + g), n};
     size_t off[5], total = 0;
     for (int a = 0; a < 5; a++) {
         total = (total + 4095) / 4096 * 4096 + (size_t)a * 832; /* 832 = 13 * 64 */
@@ -267,6 +267,7 @@ static int node_arena(sf_sim_t *s)
     s->x = (double *)(base + off[0]);
     s->xn = xn ? (double *)(base + off[1]) : s->x;
     s->v = (double *)(base + off[2]);
+    s->vgh = vg ? s->v + 3 * n : NULL;
     s->f = (double *)(base + off[3]);
     s->inv_m = (double *)(base + off[4]);
     return SF_OK;

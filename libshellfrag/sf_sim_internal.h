@@ -277,8 +277,8 @@ struct sf_sim {
     int ghosts;
     uint32_t gcap, ng;
     uint64_t *ex;
-    /* with dashpots, the ghosts' velocities [3 gcap][3] (v itself is the caller's, fixed
-     * size), as the positions' ghost and staging slots: slot n + k is vgh[k] */
+    /* with dashpots, the ghosts' velocities [3 gcap][3], as the positions' ghost and
+     * staging slots: slot n + k is vgh[k]; v + 3 n (the caller sees v's first n) */
     double *vgh;
     uint32_t *in_g;
     size_t cap_in_g;

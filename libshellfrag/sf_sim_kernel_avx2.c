@@ -482,11 +482,11 @@ AVX2 int kick_nodes_damped(sf_sim_t *s, uint32_t lo, uint32_t hi, double hkick, 
 }
 
 /* v_j of the far end from 4 j: the node's, or with ghosts (last == 3) for 4 j >= 4 n its
- * ghost copy in s->vgh (sf_sim_ghost.c; a is always the block's own) */
+ * ghost copy, which s->vgh = v + 3 n puts at the same index (sf_sim_build.c,
+ * node_arena; a is always the block's own) */
 AVX2 const double *far_v(const sf_sim_t *s, uint32_t j4, const int last)
 {
-    const uint32_t n4 = 4 * s->n;
-    if (last == 3 && j4 >= n4) return SF_AT3(s->vgh, j4 - n4);
+    (void)last;
     return SF_AT3(s->v, j4);
 }
 
@@ -644,7 +644,7 @@ __attribute__((target("avx2"))) uint32_t sf__sim_rows_damped_avx2(sf_sim_t *s, s
                                                                  int predrift)
 {
     /* with ghosts (last = 3) every far end is the block's own node or its ghost slot, and
-     * the far ends' velocities of the ghosts are in s->vgh */
+     * a ghost's velocity is at its slot in v (s->vgh = v + 3 n) */
     if (s->ghosts) return rows_damped(s, B, cand, hkick, predrift, 3);
     return B->hi == s->n ? rows_damped(s, B, cand, hkick, predrift, 1)
                          : rows_damped(s, B, cand, hkick, predrift, 0);
