@@ -109,7 +109,8 @@ $B/bench/sim_threads 23000 100 40 0.005 | sed 's/^/  /'
 echo "the same, fragmenting (v0 = 0.05: the springs break from step ~850 on; 20 turns of 100 steps):"
 $B/bench/sim_threads 23000 100 20 0.05 | sed 's/^/  /'
 if [ "${SIM_BENCH_BIG:-1}" != 0 ]; then
-    echo "the same at N = 1000000, intact (v0 = 0.005) and fragmenting (v0 = 0.5; 10 turns of 20 steps):"
+    echo "the same at N = 1000000, intact (v0 = 0.005) and fragmenting (v0 = 0.5;"
+    echo "10 turns of 20 steps):"
     $B/bench/sim_threads 1000000 20 10 0.005 | sed 's/^/  /'
     $B/bench/sim_threads 1000000 20 10 0.5 | sed 's/^/  /'
 fi

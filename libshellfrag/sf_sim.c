@@ -144,7 +144,8 @@ size_t sf_sim_memory_bytes(const sf_sim_t *s)
     if (s->fd) b += n * (32 + 8); /* and dloss */
     if (s->hinge_of) b += e * 12;
     b += t * (12 + 12 + 1) + h * (16 + 4 + 8 + 8 + 1);
-    b += (size_t)s->nblocks * sizeof(sf__block) + (s->cap_in_sp + s->cap_icand + s->cap_rem + s->n_cross) * 4;
+    b += (size_t)s->nblocks * sizeof(sf__block) +
+         (s->cap_in_sp + s->cap_icand + s->cap_rem + s->n_cross) * 4;
     for (int k = 0; k < s->nblocks; k++) b += (size_t)s->blk[k].bk_cap * 16;
     b += (size_t)3 * s->nthreads * sizeof *s->claim + ((size_t)s->nthreads + 2) * sizeof *s->flag;
     b += s->cap_log * sizeof(sf__break) + s->cap_pvd * 16;

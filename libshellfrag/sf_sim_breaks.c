@@ -67,7 +67,8 @@ static void block_part(sf_sim_t *s, sf__block *B, int book)
     for (uint32_t k = 0; k < B->n_cand; k++) {
         const uint32_t q = cd[k], i = SF_SI(s, q), j = s->sp[q].j;
         /* the far end from the index the kernels read: a ghost slot for a cross spring */
-        const double g = unload_factor(s, q, SF_X(s, i), x + s->sg[q >> 2].e4[2 * (q & 3) + 1], d, &r);
+        const double *xj = x + s->sg[q >> 2].e4[2 * (q & 3) + 1];
+        const double g = unload_factor(s, q, SF_X(s, i), xj, d, &r);
         const double l0 = SF_SL0(s, q), strain = (r - l0) / l0;
         const double energy = 0.5 * SF_SK(s, q) * (r - l0) * (r - l0);
         for (int e = 0; e < 3; e++) {
@@ -82,7 +83,8 @@ static void block_part(sf_sim_t *s, sf__block *B, int book)
         }
     }
     int bad = 0;
-    for (uint32_t k = 0; k < B->n_icand; k++) bad |= sf__sim_drift_deferred(s, s->sp[s->in_sp[ic[k]]].j);
+    for (uint32_t k = 0; k < B->n_icand; k++)
+        bad |= sf__sim_drift_deferred(s, s->sp[s->in_sp[ic[k]]].j);
     for (uint32_t k = 0; k < B->n_cand; k++) {
         const uint32_t i = SF_SI(s, cd[k]), j = s->sp[cd[k]].j;
         bad |= sf__sim_drift_deferred(s, i) | (j < hi ? sf__sim_drift_deferred(s, j) : 0);

@@ -481,18 +481,11 @@ AVX2 int kick_nodes_damped(sf_sim_t *s, uint32_t lo, uint32_t hi, double hkick, 
     return bad;
 }
 
-/* v_j of the far end from 4 j: the node's, or with ghosts (last == 3) for 4 j >= 4 n its
- * ghost copy, which s->vgh = v + 3 n puts at the same index (sf_sim_build.c,
- * node_arena; a is always the block's own) */
-AVX2 const double *far_v(const sf_sim_t *s, uint32_t j4, const int last)
-{
-    (void)last;
-    return SF_AT3(s->v, j4);
-}
-
 /* masked loads of lanes 0-2 of the [n][3] velocities: lane 3 (the next node's) is
- * neither read nor used; a, j: 4 times the node (as in sf__sgroup) */
-#define SF_DIFF(y, a, j) _mm256_sub_pd(_mm256_maskload_pd(far_v(s, j, last), xyz), \
+ * neither read nor used; a, j: 4 times the node (as in sf__sgroup). A far end j that is
+ * a ghost slot (4 j >= 4 n, with ghosts) has its velocity copy at the same index:
+ * s->vgh = v + 3 n (sf_sim_build.c, node_arena) */
+#define SF_DIFF(y, a, j) _mm256_sub_pd(_mm256_maskload_pd(SF_AT3(y, j), xyz), \
                                        _mm256_maskload_pd(SF_AT3(y, a), xyz))
 #define SF_DX(a, j) _mm256_sub_pd(_mm256_load_pd(SF_AT4(x, j)), _mm256_load_pd(SF_AT4(x, a)))
 
@@ -588,7 +581,6 @@ __attribute__((target("avx2"))) uint32_t sf__sim_incoming_damped_avx2(sf_sim_t *
     const sf__sgroup *restrict sg = s->sg;
     const sf__spring *restrict sp = s->sp;
     const __m256i xyz = _mm256_set_epi64x(0, -1, -1, -1);
-    const int last = 3; /* far_v: the ghosts' velocities for indices >= 4 n */
     double *f = s->f, *fd = s->fd;
     uint32_t p = B->in_lo;
     for (; p + 4 <= B->in_hi; p += 4) {
@@ -596,9 +588,9 @@ __attribute__((target("avx2"))) uint32_t sf__sim_incoming_damped_avx2(sf_sim_t *
         const uint32_t j0 = 4 * sp[q0].j, j1 = 4 * sp[q1].j, j2 = 4 * sp[q2].j, j3 = 4 * sp[q3].j;
         const uint32_t i0 = ig[p], i1 = ig[p + 1], i2 = ig[p + 2], i3 = ig[p + 3];
         const __m256d d0 = SF_DX(i0, j0), d1 = SF_DX(i1, j1), d2 = SF_DX(i2, j2), d3 = SF_DX(i3, j3);
-        /* w = v_j - v_i: j is ours, i a ghost (far_v with the roles of the ends swapped) */
+        /* w = v_j - v_i: j is ours, i a ghost (its velocity at its slot's index in v) */
 #define SF_W(i, j) _mm256_sub_pd(_mm256_maskload_pd(SF_AT3(s->v, j), xyz), \
-                                 _mm256_maskload_pd(far_v(s, i, last), xyz))
+                                 _mm256_maskload_pd(SF_AT3(s->v, i), xyz))
         __m256d dx, dy, dz, wx, wy, wz;
         transpose3(d0, d1, d2, d3, &dx, &dy, &dz);
         transpose3(SF_W(i0, j0), SF_W(i1, j1), SF_W(i2, j2), SF_W(i3, j3), &wx, &wy, &wz);

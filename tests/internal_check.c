@@ -890,7 +890,8 @@ START_TEST(balance_follows_speeds)
      * are worth more */
     const double cost = s->part_cost;
     ck_assert(cost > 0);
-    for (int w = 0; w < 20; w++) balance_window(s, (w & 1) ? cost : 1.5 * cost, (w & 1) ? 1.5 * cost : cost);
+    for (int w = 0; w < 20; w++)
+        balance_window(s, (w & 1) ? cost : 1.5 * cost, (w & 1) ? 1.5 * cost : cost);
     ck_assert_uint_eq(s->blk[1].lo, lo1);
     for (int w = 0; w < 7; w++) balance_window(s, cost, 1.5 * cost);
     ck_assert_uint_eq(s->blk[1].lo, lo1);
