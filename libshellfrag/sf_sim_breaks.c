@@ -40,16 +40,6 @@ void sf__sim_book_break(sf_sim_t *s, uint32_t q, double strain, double energy)
     if (sf__sim_log_push(s, ext, strain)) s->oom = 1;
 }
 
-/* The elastic force of spring q, whose ends are at xi and xj, as sf__sim_unload_fresh
- * computes it; d = xj - xi, *r its length. */
-static double unload_factor(const sf_sim_t *s, uint32_t q, const double *xi, const double *xj,
-                            double d[3], double *r)
-{
-    for (int e = 0; e < 3; e++) d[e] = xj[e] - xi[e];
-    *r = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-    return s->k0[q] * (*r - SF_SL0(s, q)) / *r;
-}
-
 /* Block B's part: unload its nodes, drift them; its candidates' strain and energy into
  * B->bk, or with book set booked at once (thread 0, after the step). */
 static void block_part(sf_sim_t *s, sf__block *B, int book)
@@ -61,14 +51,14 @@ static void block_part(sf_sim_t *s, sf__block *B, int book)
     for (uint32_t k = 0; k < B->n_icand; k++) {
         const uint32_t p = ic[k], q = s->in_sp[p], j = s->sp[q].j;
         /* the near end i from its ghost slot (its owner may be drifting it) */
-        const double g = unload_factor(s, q, x + s->in_g[p], SF_X(s, j), d, &r);
+        const double g = sf__sim_unload_factor(s, q, x + s->in_g[p], SF_X(s, j), d, &r);
         for (int e = 0; e < 3; e++) f[4 * j + e] += g * d[e];
     }
     for (uint32_t k = 0; k < B->n_cand; k++) {
         const uint32_t q = cd[k], i = SF_SI(s, q), j = s->sp[q].j;
         /* the far end from the index the kernels read: a ghost slot for a cross spring */
         const double *xj = x + s->sg[q >> 2].e4[2 * (q & 3) + 1];
-        const double g = unload_factor(s, q, SF_X(s, i), xj, d, &r);
+        const double g = sf__sim_unload_factor(s, q, SF_X(s, i), xj, d, &r);
         const double l0 = SF_SL0(s, q), strain = (r - l0) / l0;
         const double energy = 0.5 * SF_SK(s, q) * (r - l0) * (r - l0);
         for (int e = 0; e < 3; e++) {

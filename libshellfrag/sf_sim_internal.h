@@ -571,6 +571,18 @@ static inline void sf__sim_defer_pair(uint8_t *defer, uint32_t i, uint32_t j, ui
     if (j < hi) defer[j] = 1;
 }
 
+/* The elastic force factor g (force g d on j's side) of spring q, whose ends are at xi
+ * and xj: d = xj - xi, *r its length. The unloading of a broken spring's force uses it
+ * both on one thread (sf__sim_unload_fresh) and by the blocks' threads
+ * (sf_sim_breaks.c), which must agree bit for bit. */
+static inline double sf__sim_unload_factor(const sf_sim_t *s, uint32_t q, const double *xi,
+                                           const double *xj, double d[3], double *r)
+{
+    for (int e = 0; e < 3; e++) d[e] = xj[e] - xi[e];
+    *r = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    return s->k0[q] * (*r - SF_SL0(s, q)) / *r;
+}
+
 /* An incoming spring (in_sp[p]) of block B found a candidate (predrift): listed for the
  * block's own breaks (sf__sim_block_breaks). */
 static inline void sf__sim_icand(const sf_sim_t *s, sf__block *B, uint32_t p)

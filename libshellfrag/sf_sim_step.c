@@ -651,12 +651,10 @@ void sf__sim_unload_fresh(sf_sim_t *s)
 {
     for (size_t k = 0; k < s->n_fresh_sp; k++) {
         uint32_t q = s->fresh_sp[k], i = SF_SI(s, q), j = s->sp[q].j;
-        const double *xi = SF_X(s, i), *xj = SF_X(s, j);
-        double d[3] = {xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]};
-        double r = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        double d[3], r;
         /* the elastic part only: the dashpot part stays in fd and f for one more half
          * kick, and its work is booked there like any damping */
-        double g = s->k0[q] * (r - SF_SL0(s, q)) / r;
+        const double g = sf__sim_unload_factor(s, q, SF_X(s, i), SF_X(s, j), d, &r);
         for (int e = 0; e < 3; e++) {
             s->f[4 * i + e] -= g * d[e];
             s->f[4 * j + e] += g * d[e];
