@@ -6,16 +6,24 @@
 # (v0 = 0.005) and fragmenting, ours with 1 and 2 threads, LAMMPS 1 MPI rank (2 ranks at
 # 23k when mpirun exists), the ratios, and our memory beyond the mesh per node.
 # Targets (1 thread): <= 2.5 ns at 23k, <= 5 ns at 1M; 2 threads >= 1.8x one; <= 500 B/node.
-# The machine is shared: ours is the best of 3 runs at 23k, of 2 at 1M; read the numbers as noisy
-# (the load average is printed).
+# The machine is shared: ours is the best of 5 runs at 23k, of 3 at 1M; read the numbers as noisy
+# (the load average is printed). Each repetition runs 1 thread on core 0, on core 1, then
+# 2 threads, seconds apart: "paired" is the median over the repetitions of that
+# repetition's 2t/1t (against its faster core), "p. ideal" the median of its
+# 1 + fast/slow. The best-of columns take each figure's luckiest run on its own, and a
+# two-thread run is lucky only when both cores are at once, so their 2t/1t reads low.
+# Every run loads one mesh saved by sf-mesh --save (building the 10^6 mesh took ~12 s
+# a run, and spread the runs of a repetition over a minute).
 # SIM_BENCH_BIG=0 skips the 1M case.
 set -e
 B=${B:-build}
 EXP=$B/bench/sim_export
 IMP=$B/bin/sf-impact
+MESHER=$B/bin/sf-mesh
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 field() { sed -n "s/.*\"$2\":\([^,}]*\).*/\1/p" "$1"; }
+median() { sort -g "$1" | awk '{a[NR] = $1} END {print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2}'; }
 have_lmp=0; command -v lmp >/dev/null 2>&1 && have_lmp=1
 have_mpi=0; command -v mpirun >/dev/null 2>&1 && have_mpi=1
 # pin one-thread runs to core 0 or 1 (taskset), if there are two cores to pin to
@@ -36,30 +44,38 @@ lammps() { # data steps dt skin ranks commcut -> loop time, bonds off, peak RSS 
 }
 
 printf "sim bench; load average %s on this shared machine\n" "$(cut -d' ' -f1 /proc/loadavg)"
-printf "%-9s %-7s %6s %9s %9s %9s %9s %9s %9s %8s %8s %8s %9s %9s %9s\n" N case steps "ours 1t" "other core" "ours 2t" \
-    "2t/1t" "2t ideal" "LAMMPS1" "LMP/ours" "LAMMPS2" "broken" "B/node" "B/nd 2t" "LMP B/nd"
+printf "%-9s %-7s %6s %9s %9s %9s %9s %9s %8s %8s %9s %8s %8s %9s %9s %9s %9s\n" N case steps "ours 1t" "other core" "ours 2t" \
+    "2t/1t" "2t ideal" "paired" "p. ideal" "LAMMPS1" "LMP/ours" "LAMMPS2" "broken" "B/node" "B/nd 2t" "LMP B/nd"
 for N in 23000 1000000; do
     if [ "$N" = 1000000 ] && [ "${SIM_BENCH_BIG:-1}" = 0 ]; then continue; fi
     if [ "$N" = 23000 ]; then K=2000; else K=200; fi
+    MESH="$T/mesh$N"
+    $MESHER --nodes $N --seed 1 --save "$MESH" > /dev/null
     for c in intact frag; do
         v0=0.005
         # fragmenting: 23k breaks after ~0.6 time units; 1M's 200 steps only reach
         # t = 0.06, so a larger v0 makes springs break within the run
         if [ "$c" = frag ]; then if [ "$N" = 23000 ]; then v0=0.05; else v0=0.5; fi; fi
-        # ours: best of 3 (interleaved 1 and 2 threads) at 23k, of 2 at 1M. One thread
+        # ours: best of 5 (interleaved 1 and 2 threads) at 23k, of 3 at 1M. One thread
         # is pinned to each core in turn (unpinned runs moved between cores and were up to
         # 1.5x slower); o1 is the faster core's best, o1b the other core's. The cores of
         # this VM run at unequal speeds, so two threads can at best reach 1 + o1/o1b.
-        reps=3; [ "$N" = 1000000 ] && reps=2
+        reps=5; [ "$N" = 1000000 ] && reps=3
         b0=1e9; b1=1e9; o2=1e9
+        : > "$T/pair"; : > "$T/pideal"
         for r in $(seq $reps); do
-            $PIN 0 $IMP --nodes $N --seed 1 --v0 $v0 --zeta 0 --steps $K --threads 1 --progress 100000 2>/dev/null > "$T/c0"
-            $PIN 1 $IMP --nodes $N --seed 1 --v0 $v0 --zeta 0 --steps $K --threads 1 --progress 100000 2>/dev/null > "$T/c1"
-            b0=$(awk -v a=$b0 -v b=$(field "$T/c0" ns_per_spring_step) 'BEGIN{print (b < a) ? b : a}')
-            b1=$(awk -v a=$b1 -v b=$(field "$T/c1" ns_per_spring_step) 'BEGIN{print (b < a) ? b : a}')
-            OMP_PROC_BIND=true $IMP --nodes $N --seed 1 --v0 $v0 --zeta 0 --steps $K --threads 2 --progress 100000 2>/dev/null > "$T/o2"
-            o2=$(awk -v a=$o2 -v b=$(field "$T/o2" ns_per_spring_step) 'BEGIN{print (b < a) ? b : a}')
+            $PIN 0 $IMP --mesh "$MESH" --seed 1 --v0 $v0 --zeta 0 --steps $K --threads 1 --progress 100000 2>/dev/null > "$T/c0"
+            $PIN 1 $IMP --mesh "$MESH" --seed 1 --v0 $v0 --zeta 0 --steps $K --threads 1 --progress 100000 2>/dev/null > "$T/c1"
+            OMP_PROC_BIND=true $IMP --mesh "$MESH" --seed 1 --v0 $v0 --zeta 0 --steps $K --threads 2 --progress 100000 2>/dev/null > "$T/o2"
+            r0=$(field "$T/c0" ns_per_spring_step); r1=$(field "$T/c1" ns_per_spring_step)
+            r2=$(field "$T/o2" ns_per_spring_step)
+            b0=$(awk -v a=$b0 -v b=$r0 'BEGIN{print (b < a) ? b : a}')
+            b1=$(awk -v a=$b1 -v b=$r1 'BEGIN{print (b < a) ? b : a}')
+            o2=$(awk -v a=$o2 -v b=$r2 'BEGIN{print (b < a) ? b : a}')
+            awk -v a=$r0 -v b=$r1 -v c=$r2 'BEGIN{f = a < b ? a : b; s = a < b ? b : a
+                print f / c >> "'"$T/pair"'"; print 1 + f / s >> "'"$T/pideal"'"}'
         done
+        pr=$(median "$T/pair"); pi=$(median "$T/pideal")
         # the faster core's run is the one-thread figure (its output gives broken, memory)
         if awk -v a=$b0 -v b=$b1 'BEGIN{exit !(a <= b)}'; then o1=$b0; o1b=$b1; fastcore=0
         else o1=$b1; o1b=$b0; fastcore=1; fi
@@ -85,9 +101,9 @@ for N in 23000 1000000; do
             fi
             rm -f "$T/net.data"
         fi
-        awk -v N=$N -v c=$c -v K=$K -v o1=$o1 -v o1b=$o1b -v o2=$o2 -v l1=$l1 -v l2=$l2 -v br=$br -v m=$mem -v m2=$mem2 -v lr=$lrss 'BEGIN{
-            printf "%-9s %-7s %6d %9.3g %9.3g %9.3g %8.2fx %8.2fx %9s %8s %8s %9s %9.0f %9.0f %9s\n", N, c, K, o1, o1b, o2, o1/o2,
-              1 + o1/o1b, l1, (l1 == "-") ? "-" : sprintf("%.2fx", l1/o1), l2, br, m, m2, lr }'
+        awk -v N=$N -v c=$c -v K=$K -v o1=$o1 -v o1b=$o1b -v o2=$o2 -v pr=$pr -v pi=$pi -v l1=$l1 -v l2=$l2 -v br=$br -v m=$mem -v m2=$mem2 -v lr=$lrss 'BEGIN{
+            printf "%-9s %-7s %6d %9.3g %9.3g %9.3g %8.2fx %8.2fx %7.2fx %7.2fx %9s %8s %8s %9s %9.0f %9.0f %9s\n", N, c, K, o1, o1b, o2, o1/o2,
+              1 + o1/o1b, pr, pi, l1, (l1 == "-") ? "-" : sprintf("%.2fx", l1/o1), l2, br, m, m2, lr }'
     done
 done
 # Ours against the plain scalar velocity-Verlet loop (perf-anchors 5.2 "scatter+int")
@@ -122,13 +138,13 @@ for c in "impact --v0 0.005 1000" "pressure --p0 0.003 1000" "pressure --p0 0.05
     set -- $c
     best=1e9
     for r in 1 2; do for k in 0 1; do
-        $PIN $k $B/bin/sf-$1 --nodes 23000 --seed 1 $2 $3 --steps $4 --threads 1 --progress 100000 2>/dev/null > "$T/d"
+        $PIN $k $B/bin/sf-$1 --mesh "$T/mesh23000" --seed 1 $2 $3 --steps $4 --threads 1 --progress 100000 2>/dev/null > "$T/d"
         best=$(awk -v a=$best -v b=$(field "$T/d" ns_per_spring_step) 'BEGIN{print (b < a) ? b : a}')
     done; done
     mem1=$(field "$T/d" mem_bytes_per_node); broken=$(field "$T/d" broken)
     best2=1e9
     for r in 1 2; do
-        OMP_PROC_BIND=true $B/bin/sf-$1 --nodes 23000 --seed 1 $2 $3 --steps $4 --threads 2 --progress 100000 2>/dev/null > "$T/d"
+        OMP_PROC_BIND=true $B/bin/sf-$1 --mesh "$T/mesh23000" --seed 1 $2 $3 --steps $4 --threads 2 --progress 100000 2>/dev/null > "$T/d"
         best2=$(awk -v a=$best2 -v b=$(field "$T/d" ns_per_spring_step) 'BEGIN{print (b < a) ? b : a}')
     done
     mem2=$(field "$T/d" mem_bytes_per_node)
@@ -138,7 +154,8 @@ for c in "impact --v0 0.005 1000" "pressure --p0 0.003 1000" "pressure --p0 0.05
 done
 echo "ns = nanoseconds per initial spring per step; broken = ours/LAMMPS after the run (1 thread);"
 echo "other core = ours 1t pinned to the other core; 2t ideal = 1 + (1t / other core), the"
-echo "best two threads can do on cores of these two speeds;"
+echo "best two threads can do on cores of these two speeds; paired, p. ideal: the same of"
+echo "each repetition's three runs (seconds apart), median over the repetitions;"
 echo "B/node = our memory beyond the mesh per node, 1 thread (B/nd 2t: 2 threads; LAMMPS:"
 echo "peak RSS per node, whole process)"
 echo "targets: ours 1t <= 2.5 ns (23k), <= 5 ns (1M); 2t/1t >= 1.8x; B/node <= 500"

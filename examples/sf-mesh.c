@@ -1,6 +1,8 @@
 /* sf-mesh: build the shell mesh and print one JSON line describing it.
  *   sf-mesh [--nodes N] [--seed S] [--placement uniform|mindist[:F]] [--radius R]
- *           [--out FILE.vtp]
+ *           [--out FILE.vtp] [--save FILE]
+ * --save writes the mesh itself (sf_mesh_save), for sf-impact and sf-pressure --mesh:
+ * a 10^6-node mesh takes seconds to build, and runs on one mesh are then comparable.
  * Without flags: the library's default mesh (23,000 nodes, minimum distance 0.5). */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
@@ -16,13 +18,15 @@ static int usage(const char *msg)
     fprintf(stderr,
             "sf-mesh: %s\n"
             "usage: sf-mesh [--nodes N] [--seed S] [--placement uniform|mindist[:F]]\n"
-            "               [--radius R] [--out FILE.vtp]\n"
+            "               [--radius R] [--out FILE.vtp] [--save FILE]\n"
             "  --nodes N       points on the sphere, >= 4 (default 23000)\n"
             "  --seed S        RNG seed (default 1)\n"
             "  --placement P   uniform, or mindist with minimum distance F times the mean\n"
             "                  spacing, 0 < F <= 0.8 (default mindist:0.5)\n"
             "  --radius R      sphere radius > 0 (default 1)\n"
-            "  --out FILE.vtp  also write the mesh for ParaView\n",
+            "  --out FILE.vtp  also write the mesh for ParaView\n"
+            "  --save FILE     also save the mesh itself (binary, exact), for the\n"
+            "                  simulation drivers' --mesh FILE\n",
             msg);
     return 2;
 }
@@ -63,7 +67,7 @@ int main(int argc, char **argv)
     sf_mesh_options o;
     int rc = SF_MESH_OPTIONS_DEFAULT(&o);
     if (rc) return fail("options", rc);
-    const char *out = NULL;
+    const char *out = NULL, *save = NULL;
     for (int k = 1; k < argc; k++) {
         const char *flag = argv[k], *val = k + 1 < argc ? argv[k + 1] : NULL;
         unsigned long long u;
@@ -95,6 +99,8 @@ int main(int argc, char **argv)
             }
         } else if (!strcmp(flag, "--out")) {
             out = val;
+        } else if (!strcmp(flag, "--save")) {
+            save = val;
         } else {
             return usage("unknown flag");
         }
@@ -126,6 +132,10 @@ int main(int argc, char **argv)
             sf_mesh_free(m);
             return fail("sf_mesh_write_vtp", rc);
         }
+    }
+    if (save && (rc = sf_mesh_save(m, save))) {
+        sf_mesh_free(m);
+        return fail("sf_mesh_save", rc);
     }
     size_t n = sf_mesh_n_vertices(m);
     printf("{\"nodes\": %lu, \"triangles\": %lu, \"springs\": %lu, \"radius\": %.17g, "

@@ -73,6 +73,11 @@ static int parse(int argc, char **argv, run_cfg *c, sf_sweep_options *so, double
         else return 0;
         i++;
     }
+    if (c->mesh_file) { /* each realization has its own seed, so its own mesh */
+        fprintf(stderr, "sf-sweep: --mesh %s: not accepted (a sweep builds one mesh per "
+                        "realization from its seed)\n", c->mesh_file);
+        return 0;
+    }
     if (!*nv || !so->n_realizations || !c->out || c->steps || c->vtp_every) return 0;
     so->n_nodes = c->mesh.n_points;
     so->base_seed = c->mesh.seed;

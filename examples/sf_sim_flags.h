@@ -16,6 +16,8 @@ typedef struct run_cfg {
     sf_sim_options sim;
     unsigned long long steps, vtp_every, progress_every;
     const char *out;
+    const char *mesh_file; /* --mesh: a mesh saved by sf-mesh --save, instead of building one */
+    int mesh_flag_seen;    /* --nodes or --placement given (they conflict with --mesh) */
 } run_cfg;
 
 #define SIM_FLAGS_USAGE                                                                     \
@@ -24,7 +26,8 @@ typedef struct run_cfg {
     "  --thresholds common|uniform:W|weibull:M --break all|max --zeta Z --gamma G\n"          \
     "  --bending --thickness H --bend-scale B --theta-c T --dt DT --dt-safety F\n"            \
     "  --stop quiet|tmax --quiet-time Q --t-min T --t-max T --progress K\n"                  \
-    "  --placement uniform|mindist[:F] (mesh points: Poisson, or min. distance F)\n"
+    "  --placement uniform|mindist[:F] (mesh points: Poisson, or min. distance F)\n"          \
+    "  --mesh FILE (a mesh saved by sf-mesh --save, instead of --nodes and --placement)\n"
 
 /* FNV-1a of the final state's bytes (positions, velocities, broken flags): two runs
  * print the same exactly when they end bitwise alike (1 and 2 threads must). */
@@ -76,6 +79,7 @@ static int sim_flag(run_cfg *c, int argc, char **argv, int *i)
         ok = isnum && x >= 4 && x <= 4294967295.0 && x == (double)(uint32_t)x;
         need = "an integer >= 4";
         c->mesh.n_points = ok ? (uint32_t)x : 0;
+        c->mesh_flag_seen = 1;
     } else if (!strcmp(f, "--seed")) { /* exact 64-bit: sweep seeds exceed 2^53 */
         char *end;
         unsigned long long sd = strtoull(a, &end, 10);
@@ -96,6 +100,7 @@ static int sim_flag(run_cfg *c, int argc, char **argv, int *i)
         *k = ok ? (unsigned long long)x : 0;
     }
     else if (!strcmp(f, "--out")) { ok = *a != 0; need = "a directory"; c->out = a; }
+    else if (!strcmp(f, "--mesh")) { ok = *a != 0; need = "a mesh file"; c->mesh_file = a; }
     else if (!strcmp(f, "--eps-c")) c->sim.eps_c = x;
     else if (!strcmp(f, "--zeta")) c->sim.zeta = x;
     else if (!strcmp(f, "--gamma")) c->sim.gamma = x;
@@ -125,6 +130,7 @@ static int sim_flag(run_cfg *c, int argc, char **argv, int *i)
         c->sim.stop_rule = strcmp(a, "tmax") ? SF_STOP_QUIET : SF_STOP_TMAX;
     } else if (!strcmp(f, "--placement")) {
         ok = 1;
+        c->mesh_flag_seen = 1;
         need = "uniform, mindist or mindist:F";
         if (!strcmp(a, "uniform")) c->mesh.placement = SF_PLACEMENT_UNIFORM;
         else if (!strcmp(a, "mindist")) c->mesh.placement = SF_PLACEMENT_MINDIST;
@@ -174,8 +180,13 @@ static int run_and_report(run_cfg *c, const char *name)
     double t0 = now_s();
     sf_mesh_t *mesh = NULL;
     sf_sim_t *sim = NULL;
-    int rc = sf_mesh_create(&mesh, &c->mesh);
-    if (rc) return fail("sf_mesh_create", rc);
+    if (c->mesh_file && c->mesh_flag_seen) {
+        fprintf(stderr, "%s: --mesh %s gives the mesh: --nodes and --placement are not "
+                        "accepted with it\n", name, c->mesh_file);
+        return 2;
+    }
+    int rc = c->mesh_file ? sf_mesh_load(&mesh, c->mesh_file) : sf_mesh_create(&mesh, &c->mesh);
+    if (rc) return fail(c->mesh_file ? "sf_mesh_load" : "sf_mesh_create", rc);
     if ((rc = sf_sim_create(&sim, mesh, &c->sim))) { sf_mesh_free(mesh); return fail("sf_sim_create", rc); }
     unsigned long long every = c->progress_every ? c->progress_every : (c->steps ? c->steps / 50 + 1 : 200);
     if ((rc = sf_sim_set_progress(sim, every, bar, NULL))) return fail("sf_sim_set_progress", rc);

@@ -4,11 +4,12 @@
 # state_fnv hash of positions, velocities and broken flags) for impact, the wall and
 # every pressure mode, with springs breaking; another seed ends elsewhere; the ledger
 # balances; --out writes the ParaView and CSV files; bad flags and values exit non-zero
-# with a message on stderr and no JSON.
+# with a message on stderr and no JSON; a mesh saved by sf-mesh --save and run with --mesh
+# ends as the run that built it, and a missing or truncated one is refused.
 # Usage: B=build sh tests/driver_test.sh   (exits non-zero on failure)
 set -u
 B=${B:-build}
-for p in sf-impact sf-pressure; do
+for p in sf-impact sf-pressure sf-mesh; do
     [ -x "$B/bin/$p" ] || { echo "driver_test: $B/bin/$p missing (run make B=$B first)"; exit 1; }
 done
 W=$(mktemp -d "${TMPDIR:-/tmp}/sf-driver-test.XXXXXX")
@@ -76,6 +77,18 @@ else
     bad "--out run failed"
 fi
 
+# a mesh saved by sf-mesh --save: the run on it ends as the run that built the same mesh
+if "$B/bin/sf-mesh" --nodes 1500 --seed 3 --save "$W/m.mesh" > /dev/null 2>&1 &&
+   "$B/bin/sf-impact" --mesh "$W/m.mesh" --seed 3 --steps 300 --progress 100000 --v0 0.1 \
+       > "$W/m.json" 2>/dev/null; then
+    [ "$(field "$W/m.json" state_fnv)" = "$(field "$W/a.json" state_fnv)" ] &&
+        ok "--mesh FILE (sf-mesh --save): the same run as --nodes" ||
+        bad "--mesh: ends at $(field "$W/m.json" state_fnv), --nodes at $(field "$W/a.json" state_fnv)"
+    head -c 1000 "$W/m.mesh" > "$W/short.mesh"
+else
+    bad "sf-mesh --save, then sf-impact --mesh failed"
+fi
+
 # bad input: non-zero exit, a message naming the value, no JSON
 rejects() { # LABEL WORD PROGRAM ARGS...: stderr must contain WORD
     label=$1; word=$2; prog=$3; shift 3
@@ -96,6 +109,9 @@ rejects "a flag without its value" "--steps (missing)" sf-impact --nodes 1500 --
 rejects "a threshold rule" "--thresholds weibull:x" sf-impact --nodes 1500 --thresholds weibull:x
 rejects "too many threads" "--threads 1e12" sf-impact --nodes 1500 --threads 1e12
 rejects "too many steps" "--steps 1e30" sf-impact --nodes 1500 --steps 1e30
+rejects "--mesh with --nodes" "not accepted with it" sf-impact --mesh "$W/m.mesh" --nodes 1500
+rejects "a missing mesh file" "cannot open" sf-pressure --mesh "$W/none.mesh" --p0 0.1
+rejects "a truncated mesh file" "truncated" sf-impact --mesh "$W/short.mesh" --steps 3
 
 [ $fails = 0 ] && echo "driver_test: all passed" || echo "driver_test: $fails failed"
 [ $fails = 0 ]

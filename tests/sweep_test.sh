@@ -115,5 +115,13 @@ else
 fi
 [ "$before" = "$(ls -l "$W/ref" | md5sum)" ] && ok "foreign run left the folder unchanged" || bad "foreign run changed the folder"
 
+# 7. --mesh (one saved mesh) refused: each realization builds its own from its seed
+if $SWEEP $ARGS --mesh "$W/any.mesh" --out "$W/mesh" > "$W/mesh.json" 2> "$W/mesh.err"; then
+    bad "sf-sweep accepted --mesh"
+else
+    grep -q 'one mesh per realization' "$W/mesh.err" && [ ! -s "$W/mesh.json" ] &&
+        ok "--mesh refused" || bad "--mesh: $(cat "$W/mesh.err")"
+fi
+
 if [ $fails -ne 0 ]; then echo "sweep_test: $fails failure(s)"; exit 1; fi
 echo "sweep_test: all passed"
