@@ -112,6 +112,7 @@ rejects "too many steps" "--steps 1e30" sf-impact --nodes 1500 --steps 1e30
 rejects "--mesh with --nodes" "not accepted with it" sf-impact --mesh "$W/m.mesh" --nodes 1500
 rejects "a missing mesh file" "cannot open" sf-pressure --mesh "$W/none.mesh" --p0 0.1
 rejects "a truncated mesh file" "truncated" sf-impact --mesh "$W/short.mesh" --steps 3
+rejects "sf-mesh --save where it cannot write" "sf_mesh_save" sf-mesh --nodes 100 --save "$W/no/dir/m.mesh"
 
 [ $fails = 0 ] && echo "driver_test: all passed" || echo "driver_test: $fails failed"
 [ $fails = 0 ]
