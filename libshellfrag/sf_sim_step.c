@@ -116,8 +116,9 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
             sf__sim_icand(s, B, p);
         }
         if (damped) {
-            /* v_i: another block's node, which its owner may be kicking: its ghost copy */
-            const double *vi = s->ghosts ? s->vgh + 3 * (size_t)(s->in_g[p] / 4 - s->n) : v + 3 * i;
+            /* v_i: another block's node, which its owner may be kicking: its ghost copy,
+             * at its slot's index in v (s->vgh = v + 3 n), as its position in x */
+            const double *vi = v + 3 * (size_t)(s->ghosts ? s->in_g[p] / 4 : i);
             const double dvd = (v[3 * j] - vi[0]) * dx + (v[3 * j + 1] - vi[1]) * dy +
                                (v[3 * j + 2] - vi[2]) * dz;
             const double gd = c[q] * dvd / (r * r);
