@@ -847,9 +847,6 @@ START_TEST(balance_windows_grow)
 }
 END_TEST
 
-/* A block whose thread took twice as long per spring gets fewer springs: halfway from
- * the equal split (1/2 of the springs) to the split the speeds ask for (1/3); and only
- * when the imbalance costs more than a re-partition. */
 /* A window of the steady balance: each step's busy times b0, b1 (seconds). */
 static void balance_window(sf_sim_t *s, double b0, double b1)
 {
@@ -860,6 +857,9 @@ static void balance_window(sf_sim_t *s, double b0, double b1)
     }
 }
 
+/* A block whose thread took twice as long per spring gets fewer springs: halfway from
+ * the equal split (1/2 of the springs) to the split the speeds ask for (1/3); and only
+ * when the imbalance costs more than a re-partition. */
 START_TEST(balance_follows_speeds)
 {
     sf_mesh_t *m = mesh_n(3000, 37);
