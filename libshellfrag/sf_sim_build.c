@@ -240,7 +240,9 @@ static int ghost_capacity(sf_sim_t *s)
 /* The arrays the step streams through (x, xn, v, f, inv_m) in one allocation, each
  * starting at a different offset within a 4 KiB page. Separately allocated large
  * arrays all start at the same page offset, so x[i], v[i] and f[i] share their low 12
- * address bits and loads can wait behind unrelated stores ("4K aliasing"). x, xn and f
+ * address bits and loads can wait behind unrelated stores ("4K aliasing"). (Transparent
+ * huge pages for it and the spring records, madvise on 2 MiB aligned memory, N = 10^6:
+ * one thread 1.6% slower, two 1.4% faster, within the noise; not kept.) x, xn and f
  * are 32-byte aligned for the SIMD kernel. xn is x itself with one thread and with
  * ghosts (s->xn): only threads without ghosts need the second buffer. With ghosts x
  * has s->gcap ghost slots and two staging halves after the n nodes, f the ghost slots

@@ -6,7 +6,13 @@
  * Why this shape (measured on the AMD EPYC this was tuned on, bench/sim_speed):
  * - The divider does one vector sqrt or divide as fast as one scalar one (about 8 and
  *   4 cycles): with scalar sqrt and divide they alone cost ~3.5 ns per spring. So
- *   sqrt, divide and the break test run on four springs per vector.
+ *   sqrt, divide and the break test run on four springs per vector. Beyond that the
+ *   divider does not limit the loop (N = 23,000, one thread, in-process A/B with fresh
+ *   runs): two groups' sqrt and divide on eight lanes (AVX-512; ~0.45 instead of ~0.9 ns
+ *   of divider time per spring) ran 3-5% slower (the lanes' inserts and extracts, the
+ *   eight springs' indices spilled), the divide's result kept off the force's
+ *   dependency chain gained nothing, and applying a group's forces one group after its
+ *   sqrt and divide gained nothing either (eight groups after, x reloaded: 10% slower).
  * - A branch at each row end (rows hold ~3 springs, of varying length) is mispredicted
  *   every few springs; the loop is flat over springs instead and adds each spring's
  *   force to f_i and f_j in memory, in spring order. Every f_n then receives its
