@@ -6,12 +6,14 @@
 # (v0 = 0.005) and fragmenting, ours with 1 and 2 threads, LAMMPS 1 MPI rank (2 ranks at
 # 23k when mpirun exists), the ratios, and our memory beyond the mesh per node.
 # Targets (1 thread): <= 2.5 ns at 23k, <= 5 ns at 1M; 2 threads >= 1.8x one; <= 500 B/node.
-# The machine is shared: ours is the best of 5 runs at 23k, of 3 at 1M; read the numbers as noisy
-# (the load average is printed). Each repetition runs 1 thread on core 0, on core 1, then
-# 2 threads, seconds apart: "paired" is the median over the repetitions of that
-# repetition's 2t/1t (against its faster core), "p. ideal" the median of its
-# 1 + fast/slow. The best-of columns take each figure's luckiest run on its own, and a
-# two-thread run is lucky only when both cores are at once, so their 2t/1t reads low.
+# The machine is shared: ours is the best of 5 runs; read the numbers as noisy (the load
+# average is printed). Each repetition runs every case in turn (a slow spell of the
+# machine then touches one repetition of each case, not all of one), each case 1 thread
+# on core 0, on core 1, then 2 threads, seconds apart: "paired" is the median over the
+# repetitions of that repetition's 2t/1t (against its faster core), "p. ideal" the
+# median of its 1 + fast/slow. The best-of columns take each figure's luckiest run on
+# its own, and a two-thread run is lucky only when both cores are at once, so their
+# 2t/1t reads low.
 # Every run loads one mesh saved by sf-mesh --save (building the 10^6 mesh took ~12 s
 # a run, and spread the runs of a repetition over a minute).
 # SIM_BENCH_BIG=0 skips the 1M case.
@@ -46,65 +48,72 @@ lammps() { # data steps dt skin ranks commcut -> loop time, bonds off, peak RSS 
 printf "sim bench; load average %s on this shared machine\n" "$(cut -d' ' -f1 /proc/loadavg)"
 printf "%-9s %-7s %6s %9s %9s %9s %9s %9s %8s %8s %9s %8s %8s %9s %9s %9s %9s\n" N case steps "ours 1t" "other core" "ours 2t" \
     "2t/1t" "2t ideal" "paired" "p. ideal" "LAMMPS1" "LMP/ours" "LAMMPS2" "broken" "B/node" "B/nd 2t" "LMP B/nd"
-for N in 23000 1000000; do
-    if [ "$N" = 1000000 ] && [ "${SIM_BENCH_BIG:-1}" = 0 ]; then continue; fi
-    if [ "$N" = 23000 ]; then K=2000; else K=200; fi
-    MESH="$T/mesh$N"
-    $MESHER --nodes $N --seed 1 --save "$MESH" > /dev/null
-    for c in intact frag; do
-        v0=0.005
-        # fragmenting: 23k breaks after ~0.6 time units; 1M's 200 steps only reach
-        # t = 0.06, so a larger v0 makes springs break within the run
-        if [ "$c" = frag ]; then if [ "$N" = 23000 ]; then v0=0.05; else v0=0.5; fi; fi
-        # ours: best of 5 (interleaved 1 and 2 threads) at 23k, of 3 at 1M. One thread
-        # is pinned to each core in turn (unpinned runs moved between cores and were up to
-        # 1.5x slower); o1 is the faster core's best, o1b the other core's. The cores of
-        # this VM run at unequal speeds, so two threads can at best reach 1 + o1/o1b.
-        reps=5; [ "$N" = 1000000 ] && reps=3
-        b0=1e9; b1=1e9; o2=1e9
-        : > "$T/pair"; : > "$T/pideal"
-        for r in $(seq $reps); do
-            $PIN 0 $IMP --mesh "$MESH" --seed 1 --v0 $v0 --zeta 0 --steps $K --threads 1 --progress 100000 2>/dev/null > "$T/c0"
-            $PIN 1 $IMP --mesh "$MESH" --seed 1 --v0 $v0 --zeta 0 --steps $K --threads 1 --progress 100000 2>/dev/null > "$T/c1"
-            OMP_PROC_BIND=true $IMP --mesh "$MESH" --seed 1 --v0 $v0 --zeta 0 --steps $K --threads 2 --progress 100000 2>/dev/null > "$T/o2"
-            r0=$(field "$T/c0" ns_per_spring_step); r1=$(field "$T/c1" ns_per_spring_step)
-            r2=$(field "$T/o2" ns_per_spring_step)
-            b0=$(awk -v a=$b0 -v b=$r0 'BEGIN{print (b < a) ? b : a}')
-            b1=$(awk -v a=$b1 -v b=$r1 'BEGIN{print (b < a) ? b : a}')
-            o2=$(awk -v a=$o2 -v b=$r2 'BEGIN{print (b < a) ? b : a}')
-            awk -v a=$r0 -v b=$r1 -v c=$r2 'BEGIN{f = a < b ? a : b; s = a < b ? b : a
-                print f / c >> "'"$T/pair"'"; print 1 + f / s >> "'"$T/pideal"'"}'
-        done
-        pr=$(median "$T/pair"); pi=$(median "$T/pideal")
-        # the faster core's run is the one-thread figure (its output gives broken, memory)
-        if awk -v a=$b0 -v b=$b1 'BEGIN{exit !(a <= b)}'; then o1=$b0; o1b=$b1; fastcore=0
-        else o1=$b1; o1b=$b0; fastcore=1; fi
-        cp "$T/c$fastcore" "$T/o1"
-        br=$(field "$T/o1" broken); mem=$(field "$T/o1" mem_bytes_per_node)
-        mem2=$(field "$T/o2" mem_bytes_per_node) # with threads: a second position buffer
-        l1="-"; l2="-"; lrss="-"
-        if [ $have_lmp = 1 ]; then
-            # quartic softens to zero tangent stiffness at eps_c/3: with our eps_c = 0.02 the
-            # "intact" LAMMPS run would break, so LAMMPS gets eps_c = 0.03 (perf-anchors 2.1)
-            $EXP $N 1 0.03 $v0 "$T/net.data" > "$T/exp"
-            dt=$(field "$T/exp" dt); skin=$(field "$T/exp" skin); ne=$(field "$T/exp" springs)
-            cc=$(field "$T/exp" commcut)
-            if r=$(lammps "$T/net.data" $K $dt $skin 1 $cc); then
-                set -- $r
-                l1=$(awk -v l=$1 -v k=$K -v e=$ne 'BEGIN{printf "%.3g", 1e9*l/(k*e)}')
-                lrss=$(awk -v r=$3 -v n=$N 'BEGIN{printf "%.0f", r*1024/n}')
-                br="$br/$2"
-            fi
-            if [ $have_mpi = 1 ] && [ "$N" = 23000 ] && r=$(lammps "$T/net.data" $K $dt $skin 2 $cc); then
-                set -- $r
-                l2=$(awk -v l=$1 -v k=$K -v e=$ne 'BEGIN{printf "%.3g", 1e9*l/(k*e)}')
-            fi
-            rm -f "$T/net.data"
-        fi
-        awk -v N=$N -v c=$c -v K=$K -v o1=$o1 -v o1b=$o1b -v o2=$o2 -v pr=$pr -v pi=$pi -v l1=$l1 -v l2=$l2 -v br=$br -v m=$mem -v m2=$mem2 -v lr=$lrss 'BEGIN{
-            printf "%-9s %-7s %6d %9.3g %9.3g %9.3g %8.2fx %8.2fx %7.2fx %7.2fx %9s %8s %8s %9s %9.0f %9.0f %9s\n", N, c, K, o1, o1b, o2, o1/o2,
-              1 + o1/o1b, pr, pi, l1, (l1 == "-") ? "-" : sprintf("%.2fx", l1/o1), l2, br, m, m2, lr }'
+# The cases: N, case, steps, v0. Fragmenting: 23k breaks after ~0.6 time units; 1M's
+# 200 steps only reach t = 0.06, so a larger v0 makes springs break within the run.
+CASES="23000:intact:2000:0.005 23000:frag:2000:0.05"
+$MESHER --nodes 23000 --seed 1 --save "$T/mesh23000" > /dev/null
+if [ "${SIM_BENCH_BIG:-1}" != 0 ]; then
+    CASES="$CASES 1000000:intact:200:0.005 1000000:frag:200:0.5"
+    $MESHER --nodes 1000000 --seed 1 --save "$T/mesh1000000" > /dev/null
+fi
+# N, c, K, v0 of the case N:c:K:v0
+case_of() { N=${1%%:*}; c=${1#*:}; K=${c#*:}; c=${c%%:*}; v0=${K#*:}; K=${K%%:*}; }
+# ours: 5 repetitions, each of every case in turn (a slow spell of the machine, which
+# can last minutes, then touches one repetition of each case, not all of one case).
+# One thread is pinned to each core in turn (unpinned runs moved between cores and
+# were up to 1.5x slower), then two threads; each run's three figures go to a line of
+# $T/runs.N.case.
+for r in 1 2 3 4 5; do
+    for cs in $CASES; do
+        case_of "$cs"
+        MESH="$T/mesh$N"
+        $PIN 0 $IMP --mesh "$MESH" --seed 1 --v0 $v0 --zeta 0 --steps $K --threads 1 --progress 100000 2>/dev/null > "$T/c0.$N.$c"
+        $PIN 1 $IMP --mesh "$MESH" --seed 1 --v0 $v0 --zeta 0 --steps $K --threads 1 --progress 100000 2>/dev/null > "$T/c1.$N.$c"
+        OMP_PROC_BIND=true $IMP --mesh "$MESH" --seed 1 --v0 $v0 --zeta 0 --steps $K --threads 2 --progress 100000 2>/dev/null > "$T/o2.$N.$c"
+        for o in c0 c1 o2; do field "$T/$o.$N.$c" ns_per_spring_step; done |
+            paste -s -d ' ' >> "$T/runs.$N.$c"
     done
+done
+for cs in $CASES; do
+    case_of "$cs"
+    # best of the 5 for each core and for two threads: o1 is the faster core's best,
+    # o1b the other core's. The cores of this VM run at unequal speeds, so two
+    # threads can at best reach 1 + o1/o1b. Paired: each repetition's own.
+    set -- $(awk 'NR == 1 {b0 = $1; b1 = $2; o2 = $3}
+                  {if ($1 < b0) b0 = $1; if ($2 < b1) b1 = $2; if ($3 < o2) o2 = $3}
+                  END {print b0, b1, o2}' "$T/runs.$N.$c")
+    b0=$1; b1=$2; o2=$3
+    awk '{f = $1 < $2 ? $1 : $2; s = $1 < $2 ? $2 : $1; print f / $3}' "$T/runs.$N.$c" > "$T/pair"
+    awk '{f = $1 < $2 ? $1 : $2; s = $1 < $2 ? $2 : $1; print 1 + f / s}' "$T/runs.$N.$c" > "$T/pideal"
+    pr=$(median "$T/pair"); pi=$(median "$T/pideal")
+    # the faster core's run is the one-thread figure (its output gives broken, memory)
+    if awk -v a=$b0 -v b=$b1 'BEGIN{exit !(a <= b)}'; then o1=$b0; o1b=$b1; fastcore=0
+    else o1=$b1; o1b=$b0; fastcore=1; fi
+    # broken and memory: the same in every run of a case
+    br=$(field "$T/c$fastcore.$N.$c" broken); mem=$(field "$T/c$fastcore.$N.$c" mem_bytes_per_node)
+    mem2=$(field "$T/o2.$N.$c" mem_bytes_per_node) # with threads: ghost copies
+    l1="-"; l2="-"; lrss="-"
+    if [ $have_lmp = 1 ]; then
+        # quartic softens to zero tangent stiffness at eps_c/3: with our eps_c = 0.02 the
+        # "intact" LAMMPS run would break, so LAMMPS gets eps_c = 0.03 (perf-anchors 2.1)
+        $EXP $N 1 0.03 $v0 "$T/net.data" > "$T/exp"
+        dt=$(field "$T/exp" dt); skin=$(field "$T/exp" skin); ne=$(field "$T/exp" springs)
+        cc=$(field "$T/exp" commcut)
+        if r=$(lammps "$T/net.data" $K $dt $skin 1 $cc); then
+            set -- $r
+            l1=$(awk -v l=$1 -v k=$K -v e=$ne 'BEGIN{printf "%.3g", 1e9*l/(k*e)}')
+            lrss=$(awk -v r=$3 -v n=$N 'BEGIN{printf "%.0f", r*1024/n}')
+            br="$br/$2"
+        fi
+        if [ $have_mpi = 1 ] && [ "$N" = 23000 ] && r=$(lammps "$T/net.data" $K $dt $skin 2 $cc); then
+            set -- $r
+            l2=$(awk -v l=$1 -v k=$K -v e=$ne 'BEGIN{printf "%.3g", 1e9*l/(k*e)}')
+        fi
+        rm -f "$T/net.data"
+    fi
+    awk -v N=$N -v c=$c -v K=$K -v o1=$o1 -v o1b=$o1b -v o2=$o2 -v pr=$pr -v pi=$pi -v l1=$l1 -v l2=$l2 -v br=$br -v m=$mem -v m2=$mem2 -v lr=$lrss 'BEGIN{
+        printf "%-9s %-7s %6d %9.3g %9.3g %9.3g %8.2fx %8.2fx %7.2fx %7.2fx %9s %8s %8s %9s %9.0f %9.0f %9s\n", N, c, K, o1, o1b, o2, o1/o2,
+          1 + o1/o1b, pr, pi, l1, (l1 == "-") ? "-" : sprintf("%.2fx", l1/o1), l2, br, m, m2, lr }'
 done
 # Ours against the plain scalar velocity-Verlet loop (perf-anchors 5.2 "scatter+int")
 # on the same network, interleaved in one process (bench/sim_speed), CPU time: on this
