@@ -112,7 +112,7 @@ for cs in $CASES; do
         rm -f "$T/net.data"
     fi
     awk -v N=$N -v c=$c -v K=$K -v o1=$o1 -v o1b=$o1b -v o2=$o2 -v pr=$pr -v pi=$pi -v l1=$l1 -v l2=$l2 -v br=$br -v m=$mem -v m2=$mem2 -v lr=$lrss 'BEGIN{
-        printf "%-9s %-7s %6d %9.3g %9.3g %9.3g %8.2fx %8.2fx %7.2fx %7.2fx %9s %8s %8s %9s %9.0f %9.0f %9s\n", N, c, K, o1, o1b, o2, o1/o2,
+        printf "%-9s %-7s %6d %9.3g %9.3g %9.3g %8.3fx %8.3fx %7.3fx %7.3fx %9s %8s %8s %9s %9.0f %9.0f %9s\n", N, c, K, o1, o1b, o2, o1/o2,
           1 + o1/o1b, pr, pi, l1, (l1 == "-") ? "-" : sprintf("%.2fx", l1/o1), l2, br, m, m2, lr }'
 done
 # Ours against the plain scalar velocity-Verlet loop (perf-anchors 5.2 "scatter+int")
