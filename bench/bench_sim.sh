@@ -58,11 +58,9 @@ if [ "${SIM_BENCH_BIG:-1}" != 0 ]; then
 fi
 # N, c, K, v0 of the case N:c:K:v0
 case_of() { N=${1%%:*}; c=${1#*:}; K=${c#*:}; c=${c%%:*}; v0=${K#*:}; K=${K%%:*}; }
-# ours: 5 repetitions, each of every case in turn (a slow spell of the machine, which
-# can last minutes, then touches one repetition of each case, not all of one case).
-# One thread is pinned to each core in turn (unpinned runs moved between cores and
-# were up to 1.5x slower), then two threads; each run's three figures go to a line of
-# $T/runs.N.case.
+# ours: 5 repetitions of every case in turn (see the top). One thread is pinned to each
+# core in turn (unpinned runs moved between cores and were up to 1.5x slower), then two
+# threads; a repetition's three figures are a line of $T/runs.N.case.
 for r in 1 2 3 4 5; do
     for cs in $CASES; do
         case_of "$cs"
@@ -83,13 +81,13 @@ for cs in $CASES; do
                   {if ($1 < b0) b0 = $1; if ($2 < b1) b1 = $2; if ($3 < o2) o2 = $3}
                   END {print b0, b1, o2}' "$T/runs.$N.$c")
     b0=$1; b1=$2; o2=$3
-    awk '{f = $1 < $2 ? $1 : $2; s = $1 < $2 ? $2 : $1; print f / $3}' "$T/runs.$N.$c" > "$T/pair"
-    awk '{f = $1 < $2 ? $1 : $2; s = $1 < $2 ? $2 : $1; print 1 + f / s}' "$T/runs.$N.$c" > "$T/pideal"
+    awk -v pair="$T/pair" -v pideal="$T/pideal" '{f = $1 < $2 ? $1 : $2; s = $1 < $2 ? $2 : $1
+        print f / $3 > pair; print 1 + f / s > pideal}' "$T/runs.$N.$c"
     pr=$(median "$T/pair"); pi=$(median "$T/pideal")
-    # the faster core's run is the one-thread figure (its output gives broken, memory)
+    # the faster core's best is the one-thread figure
     if awk -v a=$b0 -v b=$b1 'BEGIN{exit !(a <= b)}'; then o1=$b0; o1b=$b1; fastcore=0
     else o1=$b1; o1b=$b0; fastcore=1; fi
-    # broken and memory: the same in every run of a case
+    # broken and memory: the same in every run of a case (the faster core's last)
     br=$(field "$T/c$fastcore.$N.$c" broken); mem=$(field "$T/c$fastcore.$N.$c" mem_bytes_per_node)
     mem2=$(field "$T/o2.$N.$c" mem_bytes_per_node) # with threads: ghost copies
     l1="-"; l2="-"; lrss="-"
