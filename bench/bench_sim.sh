@@ -132,10 +132,15 @@ $B/bench/sim_threads 23000 100 40 0.005 | sed 's/^/  /'
 echo "the same, fragmenting (v0 = 0.05: the springs break from step ~850 on; 20 turns of 100 steps):"
 $B/bench/sim_threads 23000 100 20 0.05 | sed 's/^/  /'
 if [ "${SIM_BENCH_BIG:-1}" != 0 ]; then
+    # Turns of 50 steps, 200 in all as in the separate runs (more steps at v0 = 0.5 break
+    # a seventh of the springs, a regime of its own): each sf_sim_step call ends with a
+    # step that cannot drift ahead and a copy of the positions for the caller, about one
+    # step's time more; at 10^6 with two threads turns of 20 steps ran ~6% slower per
+    # step than turns of 100.
     echo "the same at N = 1000000, intact (v0 = 0.005) and fragmenting (v0 = 0.5;"
-    echo "10 turns of 20 steps):"
-    $B/bench/sim_threads 1000000 20 10 0.005 | sed 's/^/  /'
-    $B/bench/sim_threads 1000000 20 10 0.5 | sed 's/^/  /'
+    echo "4 turns of 50 steps):"
+    $B/bench/sim_threads 1000000 50 4 0.005 | sed 's/^/  /'
+    $B/bench/sim_threads 1000000 50 4 0.5 | sed 's/^/  /'
 fi
 # The model's defaults (dashpots zeta = 0.5) and pressure loading, ours only (LAMMPS has
 # neither in this form): what a study's runs cost. The last is a fragmenting pressure run
