@@ -484,7 +484,9 @@ int sf__sim_build(sf_sim_t **out, const sf__net *net, const sf_sim_options *opt)
     s->own_breaks = 1;
     s->bk_max = UINT32_MAX;
     s->prefetch = n >= SF__PREFETCH_ALL_NODES ? 2 : n >= SF__PREFETCH_NODES;
-    s->kick_chunk = s->nthreads > 1 ? UINT32_MAX : SF__KICK_CHUNK; /* see SF__KICK_CHUNK */
+    /* see SF__KICK_CHUNK: with threads only the dashpots' loop below the prefetch size */
+    s->kick_chunk = s->nthreads == 1 || (s->c && n < SF__PREFETCH_NODES) ? SF__KICK_CHUNK
+                                                                          : UINT32_MAX;
     s->balance_window = SF__BALANCE_FIRST;
     s->compact_min = SF__COMPACT_MIN;
     s->t_last_break = 0;

@@ -64,9 +64,12 @@ typedef struct sf__sgroup {
  * kick after all springs, in one process taking turns of 200 steps: one thread undamped
  * 7% faster (2.8 -> 2.6 ns per spring-step), fragmenting 5%, damped 1-2%; N = 10^6
  * neutral; two threads 2-4% slower (A/B in both orders), so with threads there are no
- * chunks (s->kick_chunk = UINT32_MAX; the tests still run chunks with two threads).
- * Separate runs: 1,024-8,192 springs alike, 256 2-5% slower, 64 and fewer slower than
- * no chunks. */
+ * chunks (s->kick_chunk = UINT32_MAX; the tests still run chunks with two threads),
+ * but for the dashpots' loop below SF__PREFETCH_NODES nodes: on the Zen 5 VM, N =
+ * 23,000, two threads, the model's defaults, 1-3% faster with chunks (processes taking
+ * turns: 161-173 against 170-175 us a step, fragmenting 2.5%; sf-impact, median 2.56
+ * against 2.58 ns), undamped still 2-3% slower, and at 10^6 damped 1-5% slower. Separate runs: 1,024-8,192 springs alike, 256 2-5% slower, 64 and fewer
+ * slower than no chunks. */
 #define SF__KICK_CHUNK 4096u
 
 /* Compaction (sf_sim_compact.c): the broken springs leave the rows once they are a
