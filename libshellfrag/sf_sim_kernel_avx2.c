@@ -481,6 +481,7 @@ AVX2 int kick_nodes_damped(sf_sim_t *s, uint32_t lo, uint32_t hi, double hkick, 
             /* |x| <= x_limit in lanes 0-2 (lane 3 is 0), false for NaN */
             bad |= (_mm256_movemask_pd(_mm256_cmp_pd(_mm256_andnot_pd(sign, x), xl, _CMP_LE_OQ)) & 7) != 7;
             _mm256_store_pd(fi, _mm256_setzero_pd()); /* used up */
+            _mm256_storeu_pd(s->fd + 4 * (size_t)i, _mm256_setzero_pd());
         }
         store3(vi, v);
     }

@@ -91,10 +91,9 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
     uint32_t *restrict cand = s->cand + row[lo];
     uint32_t nc = 0;
     B->n_icand = 0;
-    /* f of the block is zero here: the drift used it up (sf__sim_compute_forces clears
-     * it when there was no drift) */
-    if (fd)
-        for (uint32_t i = lo; i < hi; i++) fd[4 * i] = fd[4 * i + 1] = fd[4 * i + 2] = 0.0;
+    /* f and fd of the block are zero here: the drift used them up (sf__sim_compute_forces
+     * clears them when there was no drift; a pass clearing fd here took 2% of a damped
+     * step at N = 23,000) */
     /* springs from lower blocks, in spring order: only the reaction on our node j (with
      * ghosts the AVX2 kernels do four at a time, reading the near ends' ghosts; p is
      * where they stopped) */
@@ -191,6 +190,7 @@ ALWAYS_INLINE uint32_t block_springs(sf_sim_t *s, sf__block *B, const int damped
                 sf__sim_damped_kick_node(v + 3 * i, f + 4 * i, fd + 4 * i, a, hkick, s->dloss + i);
                 bad |= sf__sim_drift_only(SF_X4(xn, i), SF_X4(x, i), v + 3 * i, dt, xl);
                 f[4 * i] = f[4 * i + 1] = f[4 * i + 2] = 0.0; /* used up */
+                fd[4 * i] = fd[4 * i + 1] = fd[4 * i + 2] = 0.0;
             }
         } else if (hkick != 0.0) {
             const double a = hkick * s->inv_m[i];
@@ -878,7 +878,8 @@ static int take_block(sf_sim_t *s, int phase, int t, int *k)
 void sf__sim_compute_forces(sf_sim_t *s, int advanced)
 {
     if (s->opt.p0 > 0) pressure_work_mode(s, advanced);
-    memset(s->f, 0, sizeof *s->f * 4 * (size_t)s->n); /* no drift used it up */
+    memset(s->f, 0, sizeof *s->f * 4 * (size_t)s->n); /* no drift used them up */
+    if (s->fd) memset(s->fd, 0, sizeof *s->fd * 4 * (size_t)s->n);
     if (s->ghosts) sf__sim_ghost_export_all(s); /* x, v may be new (set, load) */
     reset_claims(s);
 #pragma omp parallel num_threads(s->nthreads) if (s->nthreads > 1)
@@ -911,9 +912,11 @@ static void block_drift(sf_sim_t *s, int b)
     if (s->fd) {
         /* the kick (which also books the damping work) is done: drift only */
         damped_kick(s, B);
+        double *restrict fd = s->fd;
         for (uint32_t i = B->lo; i < B->hi; i++) {
             bad |= sf__sim_drift_only(SF_X4(x, i), SF_X4(x, i), v + 3 * i, dt, xl);
             f[4 * i] = f[4 * i + 1] = f[4 * i + 2] = 0.0;
+            fd[4 * i] = fd[4 * i + 1] = fd[4 * i + 2] = 0.0;
         }
     } else {
         for (uint32_t i = B->lo; i < B->hi; i++) {
@@ -944,6 +947,7 @@ int sf__sim_drift_deferred(sf_sim_t *s, uint32_t i)
                                  s->x_limit);
     }
     fi[0] = fi[1] = fi[2] = 0.0;
+    if (s->fd) memset(s->fd + 4 * (size_t)i, 0, sizeof *s->fd * 3);
     if (s->ghosts) sf__sim_ghost_export_node(s, i, 1);
     return bad;
 }
@@ -1070,7 +1074,10 @@ static void block_kick_ahead(sf_sim_t *s, int b)
         v[3 * i] = vi[0];
         v[3 * i + 1] = vi[1];
         v[3 * i + 2] = vi[2];
-        if (!defer[i]) fi[0] = fi[1] = fi[2] = 0.0;
+        if (!defer[i]) {
+            fi[0] = fi[1] = fi[2] = 0.0;
+            if (fd) fd[4 * i] = fd[4 * i + 1] = fd[4 * i + 2] = 0.0;
+        }
     }
     B->pre_bad = (uint32_t)bad;
     if (s->ghosts) sf__sim_ghost_export(s, B, 1); /* staged, as the force loop's */
