@@ -488,12 +488,13 @@ AVX2 int kick_nodes_damped(sf_sim_t *s, uint32_t lo, uint32_t hi, double hkick, 
     return bad;
 }
 
-/* masked loads of lanes 0-2 of the [n][3] velocities: lane 3 (the next node's) is
- * neither read nor used; a, j: 4 times the node (as in sf__sgroup). A far end j that is
+/* w = v_j - v_i from four-double loads of the [n][3] velocities: lane 3 is the next
+ * node's x (past the last node, the node arena's next array: sf_sim_build.c, node_arena),
+ * which transpose3 drops and no lane uses (masked loads: the damped loop 1.5-2.5% slower,
+ * N = 23,000, one thread). a, j: 4 times the node (as in sf__sgroup). A far end j that is
  * a ghost slot (4 j >= 4 n, with ghosts) has its velocity copy at the same index:
  * s->vgh = v + 3 n (sf_sim_build.c, node_arena) */
-#define SF_DIFF(y, a, j) _mm256_sub_pd(_mm256_maskload_pd(SF_AT3(y, j), xyz), \
-                                       _mm256_maskload_pd(SF_AT3(y, a), xyz))
+#define SF_DIFF(y, a, j) _mm256_sub_pd(_mm256_loadu_pd(SF_AT3(y, j)), _mm256_loadu_pd(SF_AT3(y, a)))
 #define SF_DX(a, j) _mm256_sub_pd(_mm256_load_pd(SF_AT4(x, j)), _mm256_load_pd(SF_AT4(x, a)))
 
 /* Damped spring q alone (before the block's first group or after its last), with the
@@ -502,7 +503,6 @@ AVX2 void single_damped(sf_sim_t *s, uint32_t q, uint32_t hi, uint32_t *cand, ui
                         int predrift, const int last)
 {
     const double *restrict x = s->x, *restrict v = s->v;
-    const __m256i xyz = _mm256_set_epi64x(0, -1, -1, -1);
     const uint32_t a4 = s->sg[q >> 2].e4[2 * (q & 3)], j4 = s->sg[q >> 2].e4[2 * (q & 3) + 1];
     const __m256d d = SF_DX(a4, j4), w = SF_DIFF(v, a4, j4);
     double dd[4], ww[4];
@@ -526,7 +526,6 @@ AVX2 void group4_damped(sf_sim_t *s, const sf__kern *K, const sf__sgroup *G, uin
                         const int last, const int pf)
 {
     const double *restrict x = K->x, *restrict v = s->v, *restrict c = s->c;
-    const __m256i xyz = _mm256_set_epi64x(0, -1, -1, -1);
     double *f = K->f, *fd = s->fd;
     const uint32_t hi4 = 4 * hi;
     const uint32_t *e4 = G->e4;
@@ -587,7 +586,6 @@ __attribute__((target("avx2"))) uint32_t sf__sim_incoming_damped_avx2(sf_sim_t *
     const uint32_t *restrict in = s->in_sp, *restrict ig = s->in_g;
     const sf__sgroup *restrict sg = s->sg;
     const sf__spring *restrict sp = s->sp;
-    const __m256i xyz = _mm256_set_epi64x(0, -1, -1, -1);
     double *f = s->f, *fd = s->fd;
     uint32_t p = B->in_lo;
     for (; p + 4 <= B->in_hi; p += 4) {
@@ -596,12 +594,10 @@ __attribute__((target("avx2"))) uint32_t sf__sim_incoming_damped_avx2(sf_sim_t *
         const uint32_t i0 = ig[p], i1 = ig[p + 1], i2 = ig[p + 2], i3 = ig[p + 3];
         const __m256d d0 = SF_DX(i0, j0), d1 = SF_DX(i1, j1), d2 = SF_DX(i2, j2), d3 = SF_DX(i3, j3);
         /* w = v_j - v_i: j is ours, i a ghost (its velocity at its slot's index in v) */
-#define SF_W(i, j) _mm256_sub_pd(_mm256_maskload_pd(SF_AT3(s->v, j), xyz), \
-                                 _mm256_maskload_pd(SF_AT3(s->v, i), xyz))
         __m256d dx, dy, dz, wx, wy, wz;
         transpose3(d0, d1, d2, d3, &dx, &dy, &dz);
-        transpose3(SF_W(i0, j0), SF_W(i1, j1), SF_W(i2, j2), SF_W(i3, j3), &wx, &wy, &wz);
-#undef SF_W
+        transpose3(SF_DIFF(s->v, i0, j0), SF_DIFF(s->v, i1, j1), SF_DIFF(s->v, i2, j2),
+                   SF_DIFF(s->v, i3, j3), &wx, &wy, &wz);
 #define SF_P(a) _mm256_set_pd(sg[q3 >> 2].a[q3 & 3], sg[q2 >> 2].a[q2 & 3], \
                               sg[q1 >> 2].a[q1 & 3], sg[q0 >> 2].a[q0 & 3])
         const __m256d kk = SF_P(k), l0 = SF_P(l0), lc = SF_P(lc);
