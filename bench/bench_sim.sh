@@ -79,8 +79,10 @@ for r in 1 2 3 4 5; do
         $B/bench/core_roundtrip > "$T/rt.$N.$c"
         OMP_PROC_BIND=true $IMP --mesh "$MESH" --seed 1 --v0 $v0 --zeta 0 --steps $K --threads 2 --progress 100000 2>/dev/null > "$T/o2.$N.$c"
         # one thread on each core at the same time: what the two cores do together
-        $PIN 0 $IMP --mesh "$MESH" --seed 1 --v0 $v0 --zeta 0 --steps $K --threads 1 --progress 100000 2>/dev/null > "$T/k0.$N.$c" &
-        $PIN 1 $IMP --mesh "$MESH" --seed 1 --v0 $v0 --zeta 0 --steps $K --threads 1 --progress 100000 2>/dev/null > "$T/k1.$N.$c"
+        for k in 0 1; do
+            $PIN $k $IMP --mesh "$MESH" --seed 1 --v0 $v0 --zeta 0 --steps $K --threads 1 \
+                --progress 100000 2>/dev/null > "$T/k$k.$N.$c" &
+        done
         wait
         for o in c0 c1 o2 k0 k1; do field "$T/$o.$N.$c" ns_per_spring_step; done |
             paste -s -d ' ' >> "$T/runs.$N.$c"
@@ -98,7 +100,8 @@ for cs in $CASES; do
     b0=$1; b1=$2; o2=$3
     awk -v pair="$T/pair" -v pideal="$T/pideal" -v cideal="$T/cideal" '{f = $1 < $2 ? $1 : $2
         s = $1 < $2 ? $2 : $1
-        print f / $3 > pair; print 1 + f / s > pideal; print f * (1 / $4 + 1 / $5) > cideal}' "$T/runs.$N.$c"
+        print f / $3 > pair; print 1 + f / s > pideal
+        print f * (1 / $4 + 1 / $5) > cideal}' "$T/runs.$N.$c"
     pr=$(median "$T/pair"); pi=$(median "$T/pideal"); ci=$(median "$T/cideal")
     rt=$(median "$T/rts.$N.$c")
     # the faster core's best is the one-thread figure
@@ -126,7 +129,8 @@ for cs in $CASES; do
         fi
         rm -f "$T/net.data"
     fi
-    awk -v N=$N -v c=$c -v K=$K -v o1=$o1 -v o1b=$o1b -v o2=$o2 -v pr=$pr -v pi=$pi -v ci=$ci -v l1=$l1 -v l2=$l2 -v br=$br -v m=$mem -v m2=$mem2 -v lr=$lrss -v rt=$rt 'BEGIN{
+    awk -v N=$N -v c=$c -v K=$K -v o1=$o1 -v o1b=$o1b -v o2=$o2 -v pr=$pr -v pi=$pi -v ci=$ci -v l1=$l1 -v l2=$l2 -v br=$br -v m=$mem \
+        -v m2=$mem2 -v lr=$lrss -v rt=$rt 'BEGIN{
         printf "%-9s %-7s %6d %9.3g %9.3g %9.3g %8.3fx %8.3fx %7.3fx %7.3fx %7.3fx %9s %8s %8s %9s %9.0f %9.0f %9s %6s\n", N, c, K, o1, o1b, o2,
           o1/o2, 1 + o1/o1b, pr, pi, ci, l1, (l1 == "-") ? "-" : sprintf("%.2fx", l1/o1), l2, br, m, m2, lr, rt }'
 done

@@ -78,6 +78,7 @@ int main(int argc, char **argv)
     }
     pthread_join(t, NULL);
     qsort(batch, 5, sizeof *batch, by_value);
-    printf("{\"roundtrip_ns\":%.0f,\"min_ns\":%.0f,\"max_ns\":%.0f}\n", batch[2], batch[0], batch[4]);
+    printf("{\"roundtrip_ns\":%.0f,\"min_ns\":%.0f,\"max_ns\":%.0f}\n", batch[2], batch[0],
+           batch[4]);
     return 0;
 }

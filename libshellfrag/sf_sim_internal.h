@@ -68,8 +68,9 @@ typedef struct sf__sgroup {
  * but for the dashpots' loop below SF__PREFETCH_NODES nodes: on the Zen 5 VM, N =
  * 23,000, two threads, the model's defaults, 1-3% faster with chunks (processes taking
  * turns: 161-173 against 170-175 us a step, fragmenting 2.5%; sf-impact, median 2.56
- * against 2.58 ns), undamped still 2-3% slower, and at 10^6 damped 1-5% slower. Separate runs: 1,024-8,192 springs alike, 256 2-5% slower, 64 and fewer
- * slower than no chunks. */
+ * against 2.58 ns), undamped still 2-3% slower, and at 10^6 damped 1-5% slower.
+ * Separate runs: 1,024-8,192 springs alike, 256 2-5% slower, 64 and fewer slower than
+ * no chunks. */
 #define SF__KICK_CHUNK 4096u
 
 /* Compaction (sf_sim_compact.c): the broken springs leave the rows once they are a

@@ -494,7 +494,8 @@ AVX2 int kick_nodes_damped(sf_sim_t *s, uint32_t lo, uint32_t hi, double hkick, 
  * N = 23,000, one thread). a, j: 4 times the node (as in sf__sgroup). A far end j that is
  * a ghost slot (4 j >= 4 n, with ghosts) has its velocity copy at the same index:
  * s->vgh = v + 3 n (sf_sim_build.c, node_arena) */
-#define SF_DIFF(y, a, j) _mm256_sub_pd(_mm256_loadu_pd(SF_AT3(y, j)), _mm256_loadu_pd(SF_AT3(y, a)))
+#define SF_DIFF(y, a, j) \
+    _mm256_sub_pd(_mm256_loadu_pd(SF_AT3(y, j)), _mm256_loadu_pd(SF_AT3(y, a)))
 #define SF_DX(a, j) _mm256_sub_pd(_mm256_load_pd(SF_AT4(x, j)), _mm256_load_pd(SF_AT4(x, a)))
 
 /* Damped spring q alone (before the block's first group or after its last), with the
