@@ -23,6 +23,9 @@
 # "rt ns": the median round trip of a cache line between the cores before each
 # two-thread run (bench/core_roundtrip): a step hands lines over (flags, ghost copies),
 # so vCPUs placed far apart slow two threads, not two one-thread processes.
+# "stall %" (bench/core_stalls, before each two-thread run): the share of the time in
+# which either core was taken away by the host, and that of the more taken core alone:
+# the first slows two threads in lock step, the second one thread.
 # Every run loads one mesh saved by sf-mesh --save (building the 10^6 mesh took ~12 s
 # a run, and spread the runs of a repetition over a minute).
 # SIM_BENCH_BIG=0 skips the 1M case.
@@ -55,8 +58,8 @@ lammps() { # data steps dt skin ranks commcut -> loop time, bonds off, peak RSS 
 }
 
 printf "sim bench; load average %s on this shared machine\n" "$(cut -d' ' -f1 /proc/loadavg)"
-printf "%-9s %-7s %6s %9s %9s %9s %9s %9s %8s %8s %8s %9s %8s %8s %9s %9s %9s %9s %6s\n" N case steps "ours 1t" "other core" "ours 2t" \
-    "2t/1t" "2t ideal" "paired" "p. ideal" "c. ideal" "LAMMPS1" "LMP/ours" "LAMMPS2" "broken" "B/node" "B/nd 2t" "LMP B/nd" "rt ns"
+printf "%-9s %-7s %6s %9s %9s %9s %9s %9s %8s %8s %8s %9s %8s %8s %9s %9s %9s %9s %6s %8s\n" N case steps "ours 1t" "other core" "ours 2t" \
+    "2t/1t" "2t ideal" "paired" "p. ideal" "c. ideal" "LAMMPS1" "LMP/ours" "LAMMPS2" "broken" "B/node" "B/nd 2t" "LMP B/nd" "rt ns" "stall %"
 # The cases: N, case, steps, v0. Fragmenting: 23k breaks after ~0.6 time units; 1M's
 # 200 steps only reach t = 0.06, so a larger v0 makes springs break within the run.
 CASES="23000:intact:2000:0.005 23000:frag:2000:0.05"
@@ -77,6 +80,7 @@ for r in 1 2 3 4 5; do
         $PIN 0 $IMP --mesh "$MESH" --seed 1 --v0 $v0 --zeta 0 --steps $K --threads 1 --progress 100000 2>/dev/null > "$T/c0.$N.$c"
         $PIN 1 $IMP --mesh "$MESH" --seed 1 --v0 $v0 --zeta 0 --steps $K --threads 1 --progress 100000 2>/dev/null > "$T/c1.$N.$c"
         $B/bench/core_roundtrip > "$T/rt.$N.$c"
+        $B/bench/core_stalls 0.5 > "$T/st.$N.$c"
         OMP_PROC_BIND=true $IMP --mesh "$MESH" --seed 1 --v0 $v0 --zeta 0 --steps $K --threads 2 --progress 100000 2>/dev/null > "$T/o2.$N.$c"
         # one thread on each core at the same time: what the two cores do together
         for k in 0 1; do
@@ -87,6 +91,9 @@ for r in 1 2 3 4 5; do
         for o in c0 c1 o2 k0 k1; do field "$T/$o.$N.$c" ns_per_spring_step; done |
             paste -s -d ' ' >> "$T/runs.$N.$c"
         field "$T/rt.$N.$c" roundtrip_ns >> "$T/rts.$N.$c"
+        awk -v a=$(field "$T/st.$N.$c" p0) -v b=$(field "$T/st.$N.$c" p1) \
+            -v e=$(field "$T/st.$N.$c" p_either) 'BEGIN{print 100 * e, 100 * (a > b ? a : b)}' \
+            >> "$T/sts.$N.$c"
     done
 done
 for cs in $CASES; do
@@ -104,6 +111,8 @@ for cs in $CASES; do
         print f * (1 / $4 + 1 / $5) > cideal}' "$T/runs.$N.$c"
     pr=$(median "$T/pair"); pi=$(median "$T/pideal"); ci=$(median "$T/cideal")
     rt=$(median "$T/rts.$N.$c")
+    cut -d' ' -f1 "$T/sts.$N.$c" > "$T/ste"; cut -d' ' -f2 "$T/sts.$N.$c" > "$T/stm"
+    st=$(awk -v e=$(median "$T/ste") -v m=$(median "$T/stm") 'BEGIN{printf "%.1f/%.1f", e, m}')
     # the faster core's best is the one-thread figure
     if awk -v a=$b0 -v b=$b1 'BEGIN{exit !(a <= b)}'; then o1=$b0; o1b=$b1; fastcore=0
     else o1=$b1; o1b=$b0; fastcore=1; fi
@@ -130,9 +139,9 @@ for cs in $CASES; do
         rm -f "$T/net.data"
     fi
     awk -v N=$N -v c=$c -v K=$K -v o1=$o1 -v o1b=$o1b -v o2=$o2 -v pr=$pr -v pi=$pi -v ci=$ci -v l1=$l1 -v l2=$l2 -v br=$br -v m=$mem \
-        -v m2=$mem2 -v lr=$lrss -v rt=$rt 'BEGIN{
-        printf "%-9s %-7s %6d %9.3g %9.3g %9.3g %8.3fx %8.3fx %7.3fx %7.3fx %7.3fx %9s %8s %8s %9s %9.0f %9.0f %9s %6s\n", N, c, K, o1, o1b, o2,
-          o1/o2, 1 + o1/o1b, pr, pi, ci, l1, (l1 == "-") ? "-" : sprintf("%.2fx", l1/o1), l2, br, m, m2, lr, rt }'
+        -v m2=$mem2 -v lr=$lrss -v rt=$rt -v st=$st 'BEGIN{
+        printf "%-9s %-7s %6d %9.3g %9.3g %9.3g %8.3fx %8.3fx %7.3fx %7.3fx %7.3fx %9s %8s %8s %9s %9.0f %9.0f %9s %6s %8s\n", N, c, K, o1, o1b, o2,
+          o1/o2, 1 + o1/o1b, pr, pi, ci, l1, (l1 == "-") ? "-" : sprintf("%.2fx", l1/o1), l2, br, m, m2, lr, rt, st }'
 done
 # Ours against the plain scalar velocity-Verlet loop (perf-anchors 5.2 "scatter+int")
 # on the same network, interleaved in one process (bench/sim_speed), CPU time: on this
@@ -192,5 +201,7 @@ echo "each repetition's three runs (seconds apart), median over the repetitions;
 echo "the same for one thread on each core at once (two processes, their joint speed);"
 echo "B/node = our memory beyond the mesh per node, 1 thread (B/nd 2t: 2 threads; LAMMPS:"
 echo "peak RSS per node, whole process); rt ns = a cache line's round trip core 0 -> 1 -> 0"
-echo "before each two-thread run (bench/core_roundtrip), median"
+echo "before each two-thread run (bench/core_roundtrip), median; stall % = the time in which"
+echo "either core was taken away / the more taken core alone (bench/core_stalls), median:"
+echo "two threads in lock step lose the first, one thread about the second"
 echo "targets: ours 1t <= 2.5 ns (23k), <= 5 ns (1M); 2t/1t >= 1.8x; B/node <= 500"
