@@ -17,15 +17,16 @@
 # can be slower than each alone (memory or a physical core shared with other guests):
 # then c. ideal is below p. ideal, and two threads do no better (a rough bound: the two
 # processes hold two copies of the network, which at 23,000 share the L3 cache; at 10^6
-# both stream from memory as two threads do). The best-of
-# columns take each figure's luckiest run on its own, and a two-thread run is lucky only
-# when both cores are at once, so their 2t/1t reads low.
+# both stream from memory as two threads do). The best-of columns take each figure's
+# luckiest run on its own, and a two-thread run is lucky only when both cores are at
+# once, so their 2t/1t reads low.
 # "rt ns": the median round trip of a cache line between the cores before each
-# two-thread run (bench/core_roundtrip): a step hands lines over (flags, ghost copies),
-# so vCPUs placed far apart slow two threads, not two one-thread processes.
+# two-thread run (bench/core_roundtrip), where the host placed the two vCPUs (127-169 ns
+# or 555-577 on the reference VM; timed inside the steps, the far placement did not slow
+# them: docs/performance.md). "-" without two cores to pin to.
 # "stall %" (bench/core_stalls, before each two-thread run): the share of the time in
 # which either core was taken away by the host, and that of the more taken core alone:
-# the first slows two threads in lock step, the second one thread.
+# the first slows two threads in lock step, the second one thread. "-" as rt ns.
 # Every run loads one mesh saved by sf-mesh --save (building the 10^6 mesh took ~12 s
 # a run, and spread the runs of a repetition over a minute).
 # SIM_BENCH_BIG=0 skips the 1M case.
@@ -91,8 +92,8 @@ for r in 1 2 3 4 5; do
         for o in c0 c1 o2 k0 k1; do field "$T/$o.$N.$c" ns_per_spring_step; done |
             paste -s -d ' ' >> "$T/runs.$N.$c"
         field "$T/rt.$N.$c" roundtrip_ns >> "$T/rts.$N.$c"
-        awk -v a=$(field "$T/st.$N.$c" p0) -v b=$(field "$T/st.$N.$c" p1) \
-            -v e=$(field "$T/st.$N.$c" p_either) 'BEGIN{print 100 * e, 100 * (a > b ? a : b)}' \
+        awk -v a="$(field "$T/st.$N.$c" p0)" -v b="$(field "$T/st.$N.$c" p1)" \
+            -v e="$(field "$T/st.$N.$c" p_either)" 'BEGIN{print 100 * e, 100 * (a > b ? a : b)}' \
             >> "$T/sts.$N.$c"
     done
 done
@@ -108,11 +109,13 @@ for cs in $CASES; do
     awk -v pair="$T/pair" -v pideal="$T/pideal" -v cideal="$T/cideal" '{f = $1 < $2 ? $1 : $2
         s = $1 < $2 ? $2 : $1
         print f / $3 > pair; print 1 + f / s > pideal
-        print f * (1 / $4 + 1 / $5) > cideal}' "$T/runs.$N.$c"
+        if ($4 > 0 && $5 > 0) print f * (1 / $4 + 1 / $5) > cideal}' "$T/runs.$N.$c"
     pr=$(median "$T/pair"); pi=$(median "$T/pideal"); ci=$(median "$T/cideal")
-    rt=$(median "$T/rts.$N.$c")
+    # the host's state (rt ns, stall %): negative from the probes without two cores
+    rt=$(median "$T/rts.$N.$c" | awk '{print ($1 < 0) ? "-" : $1}')
     cut -d' ' -f1 "$T/sts.$N.$c" > "$T/ste"; cut -d' ' -f2 "$T/sts.$N.$c" > "$T/stm"
-    st=$(awk -v e=$(median "$T/ste") -v m=$(median "$T/stm") 'BEGIN{printf "%.1f/%.1f", e, m}')
+    st=$(awk -v e="$(median "$T/ste")" -v m="$(median "$T/stm")" \
+        'BEGIN{if (e < 0) print "-"; else printf "%.1f/%.1f", e, m}')
     # the faster core's best is the one-thread figure
     if awk -v a=$b0 -v b=$b1 'BEGIN{exit !(a <= b)}'; then o1=$b0; o1b=$b1; fastcore=0
     else o1=$b1; o1b=$b0; fastcore=1; fi

@@ -202,7 +202,8 @@ struct sf_sim {
      * not drift ahead (see one_step) */
     uint8_t *defer;
     double *fd; /* [n][4] (as f) damping part of f (dashpots + viscous), NULL if undamped: its
-                   work in each half kick is the exact energy the damping removes */
+                   work in each half kick is the exact energy the damping removes; zeroed
+                   where f is (the drift) */
     /* springs (internal row order) */
     uint32_t *row;   /* [n+1] */
     sf__spring *sp;  /* [ne] */
