@@ -267,9 +267,9 @@ START_TEST(membrane_strain_under_pressure)
 }
 END_TEST
 
-/* Ledger with breaking, dashpots, viscous damping and one other ingredient each; or two
- * threads with the dashpots alone (no viscous damping: the kicks fused into the force
- * loops, each clearing its nodes' damping forces). */
+/* Ledger with breaking, dashpots, viscous damping and one other ingredient each; or one
+ * and two threads with the dashpots alone (no viscous damping: the kicks fused into the
+ * force loops, each clearing its nodes' damping forces). */
 START_TEST(ledger_balance)
 {
     sf_mesh_t *m = mesh_n(800, 11);
@@ -282,6 +282,7 @@ START_TEST(ledger_balance)
     case 3: o.wall = 1; o.wall_speed = 0.05; break;
     case 4: o.threshold_rule = SF_THRESHOLD_WEIBULL; o.p0 = 0.02; o.pressure_mode = SF_PRESSURE_PULSE; o.pulse_duration = 0.5; o.v0 = 0; break;
     case 5: o.threads = 2; o.gamma = 0; break; /* the dashpots alone: the fused kicks */
+    case 6: o.threads = 1; o.gamma = 0; break;
     default: break;
     }
     sf_sim_t *s = NULL;
@@ -1025,7 +1026,7 @@ Suite *sf_sim_suite(void)
     tcase_add_test(c, breathing_mode_frequency);
     tcase_add_test(c, energy_conserved_default_dt);
     tcase_add_test(c, membrane_strain_under_pressure);
-    tcase_add_loop_test(c, ledger_balance, 0, 6);
+    tcase_add_loop_test(c, ledger_balance, 0, 7);
     tcase_add_test(c, wall_bounce);
     tcase_add_loop_test(c, threads_bitwise_identical, 0, 3);
     tcase_add_loop_test(c, checkpoint_resume_identical, 0, 4);
